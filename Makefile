@@ -1,0 +1,32 @@
+# swarmex: the two set-up commands. `make run` and `make test` each install
+# the Debian packages that are missing, configure, build, then run.
+
+BUILD ?= build
+JOBS ?= $(shell nproc)
+
+.PHONY: all deps configure build run test bench clean
+
+all: build
+
+deps:
+	@bash scripts/install-deps.sh
+
+$(BUILD)/CMakeCache.txt:
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+
+configure: deps $(BUILD)/CMakeCache.txt
+
+build: configure
+	cmake --build $(BUILD) -j $(JOBS)
+
+run: build
+	./$(BUILD)/swarmex run --png $(BUILD)/default.png --out $(BUILD)/default.h5
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+bench: build
+	./$(BUILD)/bench/trial_throughput
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,98 @@
+#include "agents/local_map.h"
+
+#include <cmath>
+
+#include "engine/raycast.h"
+
+namespace swarmex {
+
+LocalMap::LocalMap(const GridGeometry& geometry)
+    : geometry_(geometry),
+      cells_(static_cast<std::size_t>(geometry.cell_count()), kUnknown),
+      tiles_x_((geometry.width + kTileSize - 1) >> kTileShift),
+      tiles_y_((geometry.height + kTileSize - 1) >> kTileShift),
+      tile_version_(static_cast<std::size_t>(tiles_x_) * tiles_y_, 0),
+      tile_known_(static_cast<std::size_t>(tiles_x_) * tiles_y_, 0) {}
+
+void LocalMap::observe(const BeamFan& fan, const Pose& pose, const double* range_m,
+                       const std::uint8_t* hit, std::vector<CellUpdate>& out) const {
+  const double ch = std::cos(pose.theta);
+  const double sh = std::sin(pose.theta);
+  for (int k = 0; k < fan.size(); ++k) {
+    if (hit[k] == kHitDropped) continue;
+    double dx, dy;
+    fan.direction(ch, sh, k, dx, dy);
+    // every cell entered at t <= range except the last becomes FREE; the last
+    // one (holding the end point) is the end cell
+    std::int32_t prev = -1;
+    traverse_ray(geometry_, pose.x, pose.y, dx, dy, range_m[k], [&](std::int32_t cell, double) {
+      if (prev >= 0 && cells_[prev] < kFree) out.push_back({prev, kFree});
+      prev = cell;
+      return true;
+    });
+    if (prev < 0) continue;
+    if (hit[k] == kHitWall) {
+      if (cells_[prev] < kWall) out.push_back({prev, kWall});
+    } else if (hit[k] == kHitNone) {
+      if (cells_[prev] == kUnknown) out.push_back({prev, kFrontier});
+    }
+  }
+}
+
+void LocalMap::apply(const CellUpdate* updates, std::size_t count,
+                     std::vector<CellChange>* changes) {
+  ++version_;
+  for (std::size_t k = 0; k < count; ++k) {
+    const CellUpdate u = updates[k];
+    const std::uint8_t before = cells_[u.cell];
+    if (u.value <= before) continue;
+    cells_[u.cell] = u.value;
+    const int tile = tile_of(u.cell);
+    if (tile_version_[tile] != version_) {
+      tile_version_[tile] = version_;
+      change_log_.push_back({version_, tile});
+    }
+    if (before == kUnknown && tile_known_[tile]++ == 0) ++known_tiles_;
+    if (before == kFrontier) ++frontier_dead_;
+    if (u.value == kFrontier) {
+      frontier_.push_back(u.cell);
+      frontier_x_.push_back(geometry_.center_x(u.cell % geometry_.width));
+      frontier_y_.push_back(geometry_.center_y(u.cell / geometry_.width));
+    }
+    if (changes != nullptr) changes->push_back({u.cell, before, u.value});
+  }
+  if (frontier_dead_ > 64 && 2 * frontier_dead_ > frontier_.size()) compact_frontiers();
+}
+
+void LocalMap::compact_frontiers() {
+  std::size_t w = 0;
+  for (std::size_t k = 0; k < frontier_.size(); ++k) {
+    if (cells_[frontier_[k]] != kFrontier) continue;
+    frontier_[w] = frontier_[k];
+    frontier_x_[w] = frontier_x_[k];
+    frontier_y_[w] = frontier_y_[k];
+    ++w;
+  }
+  frontier_.resize(w);
+  frontier_x_.resize(w);
+  frontier_y_.resize(w);
+  frontier_dead_ = 0;
+}
+
+void LocalMap::collect_join(const LocalMap& other, int tile, std::vector<CellUpdate>& out) const {
+  const int tx = tile % tiles_x_;
+  const int ty = tile / tiles_x_;
+  const int x0 = tx << kTileShift;
+  const int y0 = ty << kTileShift;
+  const int x1 = std::min(x0 + kTileSize, geometry_.width);
+  const int y1 = std::min(y0 + kTileSize, geometry_.height);
+  for (int iy = y0; iy < y1; ++iy) {
+    const std::int32_t row = iy * geometry_.width;
+    for (int ix = x0; ix < x1; ++ix) {
+      const std::uint8_t theirs = other.cells_[row + ix];
+      if (theirs > cells_[row + ix]) out.push_back({row + ix, theirs});
+    }
+  }
+}
+
+}  // namespace swarmex

@@ -1,0 +1,24 @@
+#pragma once
+// The sub-commands of the swarmex command line. Each registers its options
+// on the app and returns the action to run when it is chosen.
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace swarmex::cli {
+
+/// Exit codes: 0 success, 1 internal error, 2 bad input.
+constexpr int kExitOk = 0;
+constexpr int kExitInternal = 1;
+constexpr int kExitBadInput = 2;
+
+using Action = std::function<int()>;
+
+Action add_run_command(CLI::App& app);
+Action add_info_command(CLI::App& app);
+Action add_map_command(CLI::App& app);
+
+/// Sets the worker thread count for this process (0: all cores); returns it.
+int set_threads(int threads);
+
+}  // namespace swarmex::cli

@@ -1,0 +1,55 @@
+// swarmex: swarm-robot exploration studies from the command line.
+
+#include <tbb/global_control.h>
+
+#include <iostream>
+#include <map>
+#include <memory>
+#include <thread>
+
+#include "engine/cli/commands.h"
+#include "engine/error.h"
+
+namespace swarmex::cli {
+
+int set_threads(int threads) {
+  static std::unique_ptr<tbb::global_control> control;
+  const int n = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  control = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                  static_cast<std::size_t>(n));
+  return n;
+}
+
+}  // namespace swarmex::cli
+
+int main(int argc, char** argv) {
+  using namespace swarmex::cli;
+  CLI::App app{"swarmex: seeded, reproducible swarm-robot exploration studies"};
+  app.require_subcommand(1);
+  std::map<std::string, Action> actions;
+  actions["run"] = add_run_command(app);
+  actions["info"] = add_info_command(app);
+  actions["map"] = add_map_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadInput;
+  }
+  try {
+    for (auto& [name, action] : actions) {
+      if (app.got_subcommand(name)) return action();
+    }
+  } catch (const swarmex::InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "internal error: " << e.what() << "\n";
+    return kExitInternal;
+  }
+  return kExitInternal;
+}

@@ -1,0 +1,70 @@
+#pragma once
+// Grid geometry and the ground-truth occupancy grid.
+// World frame: origin at the bottom-left corner, x right, y up; row 0 of a
+// grid is the bottom of the world (an image's first row is the top).
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace swarmex {
+
+/// Shape of a square-celled grid laid over the world.
+struct GridGeometry {
+  int width = 0;              ///< cells along x
+  int height = 0;             ///< cells along y
+  double resolution_m = 0.02; ///< cell edge length
+
+  [[nodiscard]] std::int64_t cell_count() const {
+    return static_cast<std::int64_t>(width) * height;
+  }
+  [[nodiscard]] bool inside(int ix, int iy) const {
+    return ix >= 0 && iy >= 0 && ix < width && iy < height;
+  }
+  [[nodiscard]] std::int32_t index(int ix, int iy) const { return iy * width + ix; }
+  [[nodiscard]] int cell_x(double x_m) const {
+    return static_cast<int>(std::floor(x_m / resolution_m));
+  }
+  [[nodiscard]] int cell_y(double y_m) const {
+    return static_cast<int>(std::floor(y_m / resolution_m));
+  }
+  [[nodiscard]] double center_x(int ix) const { return (ix + 0.5) * resolution_m; }
+  [[nodiscard]] double center_y(int iy) const { return (iy + 0.5) * resolution_m; }
+  [[nodiscard]] double width_m() const { return width * resolution_m; }
+  [[nodiscard]] double height_m() const { return height * resolution_m; }
+  bool operator==(const GridGeometry&) const = default;
+};
+
+/// The ground truth: which cells are walls. Outside the grid counts as wall.
+class OccupancyGrid {
+ public:
+  OccupancyGrid() = default;
+  explicit OccupancyGrid(GridGeometry geometry)
+      : geometry_(geometry), wall_(static_cast<std::size_t>(geometry.cell_count()), 0) {}
+
+  [[nodiscard]] const GridGeometry& geometry() const { return geometry_; }
+  [[nodiscard]] bool is_wall(int ix, int iy) const {
+    return !geometry_.inside(ix, iy) || wall_[geometry_.index(ix, iy)] != 0;
+  }
+  [[nodiscard]] bool is_wall_index(std::int32_t cell) const { return wall_[cell] != 0; }
+  void set_wall(int ix, int iy, bool wall) { wall_[geometry_.index(ix, iy)] = wall ? 1 : 0; }
+
+  /// One byte a cell, row-major from the bottom row: 1 wall, 0 free.
+  [[nodiscard]] const std::vector<std::uint8_t>& cells() const { return wall_; }
+  [[nodiscard]] std::vector<std::uint8_t>& cells() { return wall_; }
+
+  /// True when a disc of radius_m centred at (x, y) overlaps a wall cell
+  /// (or leaves the grid).
+  [[nodiscard]] bool disc_hits_wall(double x, double y, double radius_m) const;
+
+ private:
+  GridGeometry geometry_;
+  std::vector<std::uint8_t> wall_;  // (height x width), 1 = wall
+};
+
+/// Cells reachable from any seed cell through free cells, 4-connected.
+/// Returns one byte a cell: 1 reachable, 0 not.
+[[nodiscard]] std::vector<std::uint8_t> reachable_free_cells(
+    const OccupancyGrid& grid, const std::vector<std::int32_t>& seeds);
+
+}  // namespace swarmex

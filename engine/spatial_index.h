@@ -1,0 +1,53 @@
+#pragma once
+// A uniform bucket grid over robot positions for neighbour queries
+// (robot-ray hits, robot forces, sharing partners, collisions).
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace swarmex {
+
+class SpatialIndex {
+ public:
+  /// Rebuilds the index over n points; cell_m should be about the largest
+  /// common query radius.
+  void build(const double* x, const double* y, int n, double cell_m, double world_w_m,
+             double world_h_m);
+
+  /// Calls f(id) for every point in the buckets that overlap the square of
+  /// half-side r around (x, y): a superset of the points within r.
+  /// Order is by bucket, then id: callers that sum floats sort by id first.
+  template <class F>
+  void for_each_candidate(double x, double y, double r, F&& f) const {
+    const int bx0 = bucket(x - r, nx_);
+    const int bx1 = bucket(x + r, nx_);
+    const int by0 = bucket(y - r, ny_);
+    const int by1 = bucket(y + r, ny_);
+    for (int by = by0; by <= by1; ++by) {
+      for (int bx = bx0; bx <= bx1; ++bx) {
+        const int b = by * nx_ + bx;
+        for (int k = start_[b]; k < start_[b + 1]; ++k) f(ids_[k]);
+      }
+    }
+  }
+
+  /// Ids of the points strictly within r of (x, y), excluding `self`, in id order.
+  void within(double x, double y, double r, int self, const double* px, const double* py,
+              std::vector<int>& out) const;
+
+ private:
+  [[nodiscard]] int bucket(double v, int n) const {
+    const int b = static_cast<int>(std::floor(v * inv_cell_));
+    return b < 0 ? 0 : (b >= n ? n - 1 : b);
+  }
+
+  double inv_cell_ = 1.0;
+  int nx_ = 1;
+  int ny_ = 1;
+  std::vector<int> start_;  // (buckets + 1) offsets into ids_
+  std::vector<int> ids_;    // (points) ids grouped by bucket, ascending within one
+  std::vector<int> bucket_of_;  // (points) scratch
+};
+
+}  // namespace swarmex

@@ -1,0 +1,453 @@
+#include "engine/trial.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <xxhash.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <numbers>
+
+#include "agents/controllers.h"
+#include "agents/local_map.h"
+#include "comms/sharing.h"
+#include "engine/physics.h"
+#include "engine/random.h"
+#include "engine/spatial_index.h"
+#include "sensors/range_sensor.h"
+
+namespace swarmex {
+
+const char* to_string(StopReason r) {
+  switch (r) {
+    case StopReason::explored: return "explored";
+    case StopReason::settled: return "settled";
+    case StopReason::time_limit: return "time_limit";
+  }
+  return "?";
+}
+
+const char* phase_name(int phase) {
+  static const char* names[kPhaseCount] = {"due", "sense", "map", "share",
+                                           "control", "move", "observe"};
+  return names[phase];
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Runs f(i) for i in [0, n): in parallel chunks of at least `grain`, or
+/// inline when there is no more than one chunk of work.
+template <class F>
+void for_each_index(int n, int grain, F&& f) {
+  if (n <= grain) {
+    for (int i = 0; i < n; ++i) f(i);
+    return;
+  }
+  tbb::parallel_for(tbb::blocked_range<int>(0, n, grain), [&](const tbb::blocked_range<int>& r) {
+    for (int i = r.begin(); i != r.end(); ++i) f(i);
+  });
+}
+
+/// Everything that changes during a trial, as flat arrays by robot id.
+struct State {
+  int n = 0;
+  int beams = 0;
+  std::vector<double> x, y, theta;    // (robots) pose
+  std::vector<double> v, w;           // (robots) command held between control steps
+  std::vector<double> px, py, ptheta; // (robots) proposed pose of this tick
+  std::vector<std::uint8_t> stalled;  // (robots) this tick's move did not happen
+  std::vector<std::uint8_t> was_stalled;
+  std::vector<std::int64_t> next_control;  // (robots) tick of the next control step
+  std::vector<double> range;          // (robots x beams)
+  std::vector<std::uint8_t> hit;      // (robots x beams)
+  std::vector<std::vector<CellUpdate>> updates;  // (robots) map-phase observations
+  std::vector<std::vector<CellUpdate>> shared;   // (robots) share-phase joins
+  std::vector<std::vector<CellChange>> changes;  // (robots) what the map phase raised
+  std::vector<std::vector<int>> neighbours;      // (robots) scratch
+  std::vector<std::int64_t> collisions, stalled_ticks, control_steps;  // (robots)
+  std::vector<comms::ShareStats> share;           // (robots)
+  std::vector<LocalMap> maps;          // (robots), or one map shared by all (global)
+  LocalMap combined;                   // join of all maps (none/range)
+  std::int64_t covered = 0;            // reachable free cells known FREE/FRONTIER
+  std::vector<double> hist_x, hist_y;  // (robots x window+1) ring of past positions
+  int hist_len = 0;
+  std::vector<int> due;
+  SpatialIndex index;
+
+  [[nodiscard]] LocalMap& map_of(int i) { return maps.size() == 1 ? maps[0] : maps[i]; }
+};
+
+bool is_covered(std::uint8_t state) { return state == kFrontier || state == kFree; }
+
+}  // namespace
+
+void summarise_coverage(const std::vector<double>& coverage, double tick_s, TrialSummary& out) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  out.final_coverage = coverage.empty() ? 0.0 : coverage.back();
+  out.t50_s = out.t90_s = out.t99_s = nan;
+  for (std::size_t k = 0; k < coverage.size(); ++k) {
+    const double t = static_cast<double>(k) * tick_s;
+    if (std::isnan(out.t50_s) && coverage[k] >= 0.5) out.t50_s = t;
+    if (std::isnan(out.t90_s) && coverage[k] >= 0.9) out.t90_s = t;
+    if (std::isnan(out.t99_s) && coverage[k] >= 0.99) out.t99_s = t;
+  }
+  // least-squares slope of coverage (percent) against time over t <= 40 s
+  double st = 0, sc = 0, stt = 0, stc = 0;
+  std::size_t m = 0;
+  for (std::size_t k = 0; k < coverage.size(); ++k) {
+    const double t = static_cast<double>(k) * tick_s;
+    if (t > 40.0 + 1e-9) break;
+    const double c = 100.0 * coverage[k];
+    st += t;
+    sc += c;
+    stt += t * t;
+    stc += t * c;
+    ++m;
+  }
+  const double den = static_cast<double>(m) * stt - st * st;
+  out.rate40 = (m >= 2 && den > 0.0) ? (static_cast<double>(m) * stc - st * sc) / den : 0.0;
+}
+
+TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions& options) {
+  const auto wall_start = Clock::now();
+  const Spec& spec = world.spec;
+  const GridGeometry& geo = world.grid.geometry();
+  const SharingMode sharing = spec.sharing();
+  const double dt = spec.physics_tick_s;
+  const int grain = options.grain > 0 ? options.grain : 8;
+  const int move_grain = options.grain > 0 ? options.grain : 512;
+
+  std::unique_ptr<agents::Controller> controller;
+  if (spec.controller_kind() == ControllerKind::vf) {
+    controller = std::make_unique<agents::VirtualForces>(world.forces, world.motion);
+  } else {
+    controller = std::make_unique<agents::FrontierForces>(world.forces, world.motion);
+  }
+
+  State s;
+  s.n = static_cast<int>(spec.robots);
+  s.beams = world.sensor.fan.size();
+  const int n = s.n;
+  for (auto* v : {&s.x, &s.y, &s.theta, &s.v, &s.w, &s.px, &s.py, &s.ptheta}) v->assign(n, 0.0);
+  s.stalled.assign(n, 0);
+  s.was_stalled.assign(n, 0);
+  s.next_control.assign(n, 0);
+  s.range.assign(static_cast<std::size_t>(n) * s.beams, 0.0);
+  s.hit.assign(static_cast<std::size_t>(n) * s.beams, 0);
+  s.updates.resize(n);
+  s.shared.resize(n);
+  s.changes.resize(n);
+  s.neighbours.resize(n);
+  s.collisions.assign(n, 0);
+  s.stalled_ticks.assign(n, 0);
+  s.control_steps.assign(n, 0);
+  s.share.assign(n, {});
+  if (sharing == SharingMode::global) {
+    s.maps.emplace_back(geo);
+  } else {
+    s.maps.assign(n, LocalMap(geo));
+    s.combined = LocalMap(geo);
+  }
+  LocalMap& swarm_map = sharing == SharingMode::global ? s.maps[0] : s.combined;
+  comms::RangeSharing range_sharing(sharing == SharingMode::range ? n : 0);
+
+  const int window = static_cast<int>(std::lround(spec.stop_settle_window_s / dt));
+  const int ring = window + 1;
+  s.hist_x.assign(static_cast<std::size_t>(n) * ring, 0.0);
+  s.hist_y.assign(static_cast<std::size_t>(n) * ring, 0.0);
+
+  // start poses: the nominal lattice plus seeded jitter
+  const double deg = std::numbers::pi / 180.0;
+  for (int i = 0; i < n; ++i) {
+    const RandomStream rs(seed, static_cast<std::uint64_t>(i), Purpose::start_pose);
+    const auto u = rs.words(0, 0);
+    s.x[i] = world.start[i].x + spec.start_jitter_m * (2.0 * RandomStream::to_unit(u[0]) - 1.0);
+    s.y[i] = world.start[i].y + spec.start_jitter_m * (2.0 * RandomStream::to_unit(u[1]) - 1.0);
+    s.theta[i] = world.start[i].theta +
+                 spec.start_jitter_deg * deg * (2.0 * RandomStream::to_unit(u[2]) - 1.0);
+  }
+
+  TrialResult result;
+  result.tick_s = dt;
+  TrialSummary& sum = result.summary;
+  sum.settle_time_s = std::numeric_limits<double>::quiet_NaN();
+  const std::int64_t limit = spec.limit_ticks();
+  const std::int64_t need_explored = static_cast<std::int64_t>(
+      std::ceil(spec.stop_explored_fraction * static_cast<double>(world.reachable_free) - 1e-9));
+  const double reach_free = static_cast<double>(std::max<std::int64_t>(1, world.reachable_free));
+  const double index_cell = std::max({spec.sensor_range_m, spec.robot_force_range_m,
+                                      spec.sharing_range_m, 4 * spec.robot_radius_m});
+  const double max_step = (spec.k_fwd + spec.b_fwd) * dt * 1.0001 + 1e-9;
+  const int period = spec.period_ticks();
+  const int jitter = spec.jitter_ticks();
+  double next_progress = options.progress ? 0.0 : std::numeric_limits<double>::infinity();
+  Profile& prof = result.profile;
+  auto lap = [&prof, t0 = Clock::now()](int phase) mutable {
+    const auto t1 = Clock::now();
+    prof.seconds[phase] += std::chrono::duration<double>(t1 - t0).count();
+    t0 = t1;
+  };
+
+  std::int64_t k = 0;
+  for (;; ++k) {
+    const double t = static_cast<double>(k) * dt;
+
+    // due: robots whose jittered control clock has come
+    s.due.clear();
+    for (int i = 0; i < n; ++i) {
+      if (s.next_control[i] == k) s.due.push_back(i);
+    }
+    s.index.build(s.x.data(), s.y.data(), n, index_cell, geo.width_m(), geo.height_m());
+    const int nd = static_cast<int>(s.due.size());
+    lap(kDue);
+
+    // sense: raycast against the ground truth and the other robots
+    const sensors::RobotBodies bodies{s.x.data(), s.y.data(), &s.index, spec.robot_radius_m};
+    for_each_index(nd, grain, [&](int d) {
+      const int i = s.due[d];
+      const RandomStream noise(seed, i, Purpose::range_noise);
+      const RandomStream drop(seed, i, Purpose::beam_dropout);
+      sensors::scan(world.sensor, world.grid, bodies, i, {s.x[i], s.y[i], s.theta[i]}, noise,
+                    drop, static_cast<std::uint64_t>(k), &s.range[std::size_t(i) * s.beams],
+                    &s.hit[std::size_t(i) * s.beams], s.neighbours[i]);
+    });
+    lap(kSense);
+
+    // map: each robot joins its scan into its map (global: all into one)
+    for_each_index(nd, grain, [&](int d) {
+      const int i = s.due[d];
+      s.updates[i].clear();
+      s.changes[i].clear();
+      s.map_of(i).observe(world.sensor.fan, {s.x[i], s.y[i], s.theta[i]},
+                          &s.range[std::size_t(i) * s.beams], &s.hit[std::size_t(i) * s.beams],
+                          s.updates[i]);
+      if (sharing != SharingMode::global) {
+        s.maps[i].apply(s.updates[i].data(), s.updates[i].size(), &s.changes[i]);
+      }
+    });
+    if (sharing == SharingMode::global) {
+      for (int i : s.due) s.maps[0].apply(s.updates[i].data(), s.updates[i].size(), &s.changes[i]);
+    }
+    lap(kMap);
+
+    // share: receivers join what their neighbours knew at the phase's start
+    if (sharing == SharingMode::range) {
+      for_each_index(nd, grain, [&](int d) {
+        const int i = s.due[d];
+        s.shared[i].clear();
+        s.index.within(s.x[i], s.y[i], spec.sharing_range_m, i, s.x.data(), s.y.data(),
+                       s.neighbours[i]);
+        range_sharing.collect(i, s.maps, s.neighbours[i].data(),
+                              static_cast<int>(s.neighbours[i].size()), s.shared[i], s.share[i]);
+      });
+      for_each_index(nd, grain, [&](int d) {
+        const int i = s.due[d];
+        s.maps[i].apply(s.shared[i].data(), s.shared[i].size(), nullptr);
+      });
+    } else if (sharing == SharingMode::global) {
+      for (int i : s.due) {
+        s.share[i].messages += 1;
+        s.share[i].bytes += comms::global_upload_bytes(s.beams);
+      }
+    }
+    lap(kShare);
+
+    // control: forces -> command, and the next jittered control time
+    for_each_index(nd, grain, [&](int d) {
+      const int i = s.due[d];
+      std::vector<int>& nb = s.neighbours[i];
+      s.index.within(s.x[i], s.y[i], spec.robot_force_range_m, i, s.x.data(), s.y.data(), nb);
+      double nx[64], ny[64];
+      std::vector<double> big_x, big_y;
+      double* bx = nx;
+      double* by = ny;
+      if (nb.size() > 64) {
+        big_x.resize(nb.size());
+        big_y.resize(nb.size());
+        bx = big_x.data();
+        by = big_y.data();
+      }
+      for (std::size_t j = 0; j < nb.size(); ++j) {
+        bx[j] = s.x[nb[j]];
+        by[j] = s.y[nb[j]];
+      }
+      agents::ControlInput in;
+      in.pose = {s.x[i], s.y[i], s.theta[i]};
+      in.fan = &world.sensor.fan;
+      in.range_m = &s.range[std::size_t(i) * s.beams];
+      in.hit = &s.hit[std::size_t(i) * s.beams];
+      in.map = &s.map_of(i);
+      in.neighbour_x = bx;
+      in.neighbour_y = by;
+      in.neighbours = static_cast<int>(nb.size());
+      Command c = controller->control(in);
+      if (spec.actuation_noise > 0.0) {
+        const RandomStream an(seed, i, Purpose::actuation_noise);
+        const auto wv = an.words(static_cast<std::uint64_t>(k), 0);
+        const double g1 = std::sqrt(-2.0 * std::log(1.0 - RandomStream::to_unit(wv[0])));
+        const double a = 2.0 * std::numbers::pi * RandomStream::to_unit(wv[1]);
+        c.v *= 1.0 + spec.actuation_noise * g1 * std::cos(a);
+        c.w *= 1.0 + spec.actuation_noise * g1 * std::sin(a);
+        c.v = std::clamp(c.v, 0.0, spec.k_fwd + spec.b_fwd);
+      }
+      s.v[i] = c.v;
+      s.w[i] = c.w;
+      ++s.control_steps[i];
+      const RandomStream cj(seed, i, Purpose::control_jitter);
+      s.next_control[i] = k + period +
+                          (jitter > 0 ? cj.integer(static_cast<std::uint64_t>(k), 0, -jitter, jitter) : 0);
+    });
+    lap(kControl);
+
+    // observe: the swarm's map, coverage, settling, trace, stop rules
+    if (sharing != SharingMode::global) {
+      for (int i : s.due) {
+        std::vector<CellChange>& ch = s.changes[i];
+        std::vector<CellUpdate>& up = s.updates[i];  // reuse as the combined batch
+        up.clear();
+        for (const CellChange& c : ch) up.push_back({c.cell, c.after});
+        ch.clear();
+        s.combined.apply(up.data(), up.size(), &ch);
+      }
+    }
+    for (int i : s.due) {
+      for (const CellChange& c : s.changes[i]) {
+        if (!world.reachable[c.cell]) continue;
+        s.covered += static_cast<int>(is_covered(c.after)) - static_cast<int>(is_covered(c.before));
+      }
+    }
+    const double coverage = static_cast<double>(s.covered) / reach_free;
+    result.coverage.push_back(coverage);
+    const int slot = static_cast<int>(k % ring);
+    for (int i = 0; i < n; ++i) {
+      s.hist_x[std::size_t(i) * ring + slot] = s.x[i];
+      s.hist_y[std::size_t(i) * ring + slot] = s.y[i];
+    }
+    s.hist_len = std::min(s.hist_len + 1, ring);
+    bool all_settled = s.hist_len == ring;
+    if (all_settled) {
+      const int oldest = static_cast<int>((k + 1) % ring);
+      const double r2 = spec.stop_settle_radius_m * spec.stop_settle_radius_m;
+      for (int i = 0; i < n && all_settled; ++i) {
+        const double* hx = &s.hist_x[std::size_t(i) * ring];
+        const double* hy = &s.hist_y[std::size_t(i) * ring];
+        // newest first: a moving robot fails at once
+        for (int a = 0; a < ring; ++a) {
+          const int q = (slot - a + ring) % ring;
+          const double dx = hx[q] - hx[oldest];
+          const double dy = hy[q] - hy[oldest];
+          if (dx * dx + dy * dy > r2) {
+            all_settled = false;
+            break;
+          }
+        }
+      }
+    }
+    if (all_settled && std::isnan(sum.settle_time_s)) sum.settle_time_s = t;
+    if (options.trace) {
+      for (int i : s.due) {
+        result.trace.tick.push_back(k);
+        result.trace.robot.push_back(i);
+        result.trace.x.push_back(s.x[i]);
+        result.trace.y.push_back(s.y[i]);
+        result.trace.theta.push_back(s.theta[i]);
+        result.trace.v.push_back(s.v[i]);
+        result.trace.w.push_back(s.w[i]);
+      }
+    }
+    if (t >= next_progress) {
+      options.progress(t, coverage);
+      next_progress += options.progress_interval_s;
+    }
+    bool stop = false;
+    if (spec.stop_when_explored && s.covered >= need_explored) {
+      sum.stop_reason = StopReason::explored;
+      stop = true;
+    } else if (spec.stop_when_settled && all_settled) {
+      sum.stop_reason = StopReason::settled;
+      stop = true;
+    } else if (k >= limit) {
+      sum.stop_reason = StopReason::time_limit;
+      stop = true;
+    }
+    lap(kObserve);
+    if (stop) break;
+
+    // move: propose, stall what would overlap, commit
+    for_each_index(n, move_grain, [&](int i) {
+      const Pose p = physics::integrate_arc({s.x[i], s.y[i], s.theta[i]}, {s.v[i], s.w[i]}, dt);
+      s.px[i] = p.x;
+      s.py[i] = p.y;
+      s.ptheta[i] = p.theta;
+      s.stalled[i] = world.grid.disc_hits_wall(p.x, p.y, spec.robot_radius_m) ? 1 : 0;
+    });
+    // stalling can block others: iterate to the fixpoint, reading last round's flags
+    const physics::MoveSet moves{s.x.data(), s.y.data(), s.px.data(), s.py.data(),
+                                 s.stalled.data(), &s.index, spec.robot_radius_m,
+                                 2 * spec.robot_radius_m + 2 * max_step};
+    std::vector<std::uint8_t> next_stalled;
+    for (;;) {
+      next_stalled = s.stalled;
+      std::atomic<bool> changed{false};
+      for_each_index(n, move_grain, [&](int i) {
+        if (s.stalled[i] || !physics::overlaps_other(moves, i)) return;
+        next_stalled[i] = 1;
+        changed.store(true, std::memory_order_relaxed);
+      });
+      s.stalled.swap(next_stalled);
+      if (!changed.load()) break;
+    }
+    for (int i = 0; i < n; ++i) {
+      if (s.stalled[i]) {
+        ++s.stalled_ticks[i];
+        if (!s.was_stalled[i]) ++s.collisions[i];
+      } else {
+        s.x[i] = s.px[i];
+        s.y[i] = s.py[i];
+        s.theta[i] = s.ptheta[i];
+      }
+      s.was_stalled[i] = s.stalled[i];
+    }
+    lap(kMove);
+  }
+
+  // results and the digest of the final state
+  summarise_coverage(result.coverage, dt, sum);
+  sum.stop_time_s = static_cast<double>(k) * dt;
+  XXH3_state_t* h = XXH3_createState();
+  XXH3_64bits_reset(h);
+  XXH3_64bits_update(h, &k, sizeof k);
+  for (const std::vector<double>* v : {&s.x, &s.y, &s.theta, &s.v, &s.w}) {
+    XXH3_64bits_update(h, v->data(), v->size() * sizeof(double));
+  }
+  for (const std::vector<std::int64_t>* v : {&s.collisions, &s.stalled_ticks, &s.control_steps, &s.next_control}) {
+    XXH3_64bits_update(h, v->data(), v->size() * sizeof(std::int64_t));
+  }
+  for (const LocalMap& m : s.maps) XXH3_64bits_update(h, m.cells().data(), m.cells().size());
+  XXH3_64bits_update(h, &s.covered, sizeof s.covered);
+  result.robot_collisions = s.collisions;
+  for (int i = 0; i < n; ++i) {
+    sum.collisions += s.collisions[i];
+    sum.stalled_ticks += s.stalled_ticks[i];
+    sum.control_steps += s.control_steps[i];
+    sum.messages += s.share[i].messages;
+    sum.bytes += s.share[i].bytes;
+  }
+  const std::int64_t totals[] = {sum.messages, sum.bytes};
+  XXH3_64bits_update(h, totals, sizeof totals);
+  XXH3_64bits_update(h, result.coverage.data(), result.coverage.size() * sizeof(double));
+  sum.digest = XXH3_64bits_digest(h);
+  XXH3_freeState(h);
+  result.combined_map = swarm_map.cells();
+  for (int i = 0; i < n; ++i) result.final_poses.push_back({s.x[i], s.y[i], s.theta[i]});
+  result.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  return result;
+}
+
+}  // namespace swarmex

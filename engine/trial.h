@@ -1,0 +1,79 @@
+#pragma once
+// One trial: a pure function (world, seed, engine version) -> results.
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "engine/world.h"
+
+namespace swarmex {
+
+enum class StopReason : int { explored = 0, settled = 1, time_limit = 2 };
+[[nodiscard]] const char* to_string(StopReason r);
+
+/// The phases of a tick, in pipeline order (architecture.md).
+enum Phase : int { kDue, kSense, kMap, kShare, kControl, kMove, kObserve, kPhaseCount };
+[[nodiscard]] const char* phase_name(int phase);
+
+/// Wall seconds spent in each phase (not part of the results).
+struct Profile {
+  std::array<double, kPhaseCount> seconds{};
+};
+
+/// Per-robot poses and commands at every control step, one row each,
+/// ordered by (tick, robot).
+struct Trace {
+  std::vector<std::int64_t> tick;
+  std::vector<std::int32_t> robot;
+  std::vector<double> x, y, theta, v, w;
+};
+
+struct TrialSummary {
+  double final_coverage = 0.0;  ///< 0..1
+  double t50_s = 0.0;           ///< NaN when never reached
+  double t90_s = 0.0;
+  double t99_s = 0.0;
+  double rate40 = 0.0;          ///< percentage points per second, first 40 s
+  double settle_time_s = 0.0;   ///< first time every robot had settled; NaN if never
+  double stop_time_s = 0.0;
+  StopReason stop_reason = StopReason::time_limit;
+  std::int64_t collisions = 0;     ///< bumper presses: moves that stalled after one that did not
+  std::int64_t stalled_ticks = 0;  ///< robot-ticks spent stalled
+  std::int64_t control_steps = 0;  ///< robot control steps taken
+  std::int64_t messages = 0;
+  std::int64_t bytes = 0;
+  std::uint64_t digest = 0;
+};
+
+struct TrialResult {
+  TrialSummary summary;
+  double tick_s = 0.05;
+  std::vector<double> coverage;             ///< (ticks + 1) coverage at t = k tick_s
+  Trace trace;                              ///< filled when options.trace
+  std::vector<std::uint8_t> combined_map;   ///< (cells) the swarm's joined map at the end
+  std::vector<Pose> final_poses;            ///< (robots)
+  std::vector<std::int64_t> robot_collisions;  ///< (robots)
+  Profile profile;
+  double wall_seconds = 0.0;
+};
+
+struct TrialOptions {
+  /// Robots a parallel task takes at least (0: chosen by the engine). The
+  /// results never depend on it; tests set 1 to force parallel splitting.
+  int grain = 0;
+  bool trace = false;
+  /// Called every progress_interval_s simulated seconds with (t, coverage).
+  std::function<void(double, double)> progress;
+  double progress_interval_s = 10.0;
+};
+
+[[nodiscard]] TrialResult run_trial(const World& world, std::uint64_t seed,
+                                    const TrialOptions& options = {});
+
+/// Summary statistics of a coverage curve sampled every tick_s.
+void summarise_coverage(const std::vector<double>& coverage, double tick_s, TrialSummary& out);
+
+}  // namespace swarmex

@@ -1,0 +1,117 @@
+#include "engine/world.h"
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include "engine/calibration.h"
+#include "engine/error.h"
+#include "engine/png_io.h"
+#include "scenarios/generators/map_generators.h"
+
+namespace swarmex {
+
+sensors::RangeSensorModel sensor_model(const Spec& spec) {
+  sensors::RangeSensorModel m;
+  const double deg = std::numbers::pi / 180.0;
+  m.fan = BeamFan(static_cast<int>(spec.sensor_beams), spec.sensor_first_bearing_deg * deg,
+                  spec.sensor_bearing_step_deg * deg, spec.sensor_range_m);
+  m.robot_radius_m = spec.robot_radius_m;
+  m.noise_sigma_m = spec.sensor_noise_sigma_m;
+  m.dropout = spec.sensor_dropout;
+  return m;
+}
+
+OccupancyGrid load_map(const Spec& spec) {
+  GridGeometry g;
+  g.resolution_m = spec.resolution_m;
+  g.width = static_cast<int>(std::lround(spec.world_width_m / spec.resolution_m));
+  g.height = static_cast<int>(std::lround(spec.world_height_m / spec.resolution_m));
+  if (is_builtin_map(spec.map)) {
+    return generate_map(spec.map, g, static_cast<std::uint64_t>(spec.map_seed));
+  }
+  std::filesystem::path path(spec.map);
+  if (path.is_relative() && !spec.base_dir.empty()) path = std::filesystem::path(spec.base_dir) / path;
+  const SourceLocation at = spec.where("map");
+  if (path.extension() != ".png" && path.extension() != ".PNG") {
+    std::string names;
+    for (const auto& n : builtin_map_names()) names += (names.empty() ? "" : ", ") + n;
+    throw InputError(at.file, at.line, "map",
+                     "'" + spec.map + "' is neither a built-in map (" + names +
+                         ") nor a .png file");
+  }
+  try {
+    return grid_from_image(read_png_grey(path.string()), g);
+  } catch (const std::exception& e) {
+    throw InputError(at.file, at.line, "map",
+                     "cannot read map '" + path.string() + "': " + e.what());
+  }
+}
+
+std::vector<Pose> start_positions(const Spec& spec, const OccupancyGrid& grid,
+                                  std::int64_t count) {
+  std::vector<Pose> out;
+  const double s = spec.start_spacing_m;
+  // clearance for the body and the worst-case jitter
+  const double clear = spec.robot_radius_m + spec.start_jitter_m * std::numbers::sqrt2;
+  const double heading = spec.start_heading_deg * std::numbers::pi / 180.0;
+  const int max_a = static_cast<int>((spec.world_width_m - spec.start_x_m) / s);
+  const int max_b = static_cast<int>((spec.world_height_m - spec.start_y_m) / s);
+  auto try_point = [&](int a, int b) {
+    if (a > max_a || b > max_b) return;
+    const double x = spec.start_x_m + a * s;
+    const double y = spec.start_y_m + b * s;
+    if (!grid.disc_hits_wall(x, y, clear)) out.push_back({x, y, heading});
+  };
+  // ring k holds the points with max(a, b) = k, ordered by a + b, then b
+  for (int k = 0; static_cast<std::int64_t>(out.size()) < count && k <= std::max(max_a, max_b); ++k) {
+    for (int sum = k; sum <= 2 * k && static_cast<std::int64_t>(out.size()) < count; ++sum) {
+      const int other = sum - k;
+      try_point(k, other);
+      if (other != k) try_point(other, k);
+    }
+  }
+  if (static_cast<std::int64_t>(out.size()) > count) out.resize(static_cast<std::size_t>(count));
+  return out;
+}
+
+World prepare_world(const Spec& spec) {
+  OccupancyGrid grid = load_map(spec);
+  std::string label = spec.map;
+  if (!is_builtin_map(spec.map)) label = std::filesystem::path(spec.map).stem().string();
+  return prepare_world(spec, std::move(grid), label);
+}
+
+World prepare_world(const Spec& spec, OccupancyGrid grid, std::string map_label) {
+  World w;
+  w.spec = spec;
+  w.map_label = std::move(map_label);
+  w.grid = std::move(grid);
+  w.start = start_positions(spec, w.grid, spec.robots);
+  if (static_cast<std::int64_t>(w.start.size()) < spec.robots) {
+    const SourceLocation at = spec.where("robots");
+    throw InputError(at.file, at.line, "robots",
+                     "the start area holds only " + std::to_string(w.start.size()) +
+                         " robots clear of walls, not " + std::to_string(spec.robots) +
+                         ": use fewer robots, a smaller start.spacing_m, or move start.x_m / "
+                         "start.y_m into open space");
+  }
+  std::vector<std::int32_t> seeds;
+  const GridGeometry& g = w.grid.geometry();
+  for (const Pose& p : w.start) seeds.push_back(g.index(g.cell_x(p.x), g.cell_y(p.y)));
+  w.reachable = reachable_free_cells(w.grid, seeds);
+  for (std::uint8_t r : w.reachable) w.reachable_free += r;
+  w.sensor = sensor_model(spec);
+  const Calibration cal = calibrate(spec);
+  w.forces.q_wall = cal.q_wall;
+  w.forces.q_frontier = cal.q_frontier;
+  w.forces.q_robot = spec.q_robot;
+  w.forces.robot_range_m = spec.robot_force_range_m;
+  w.forces.radius_m = spec.robot_radius_m;
+  w.motion.k_fwd = spec.k_fwd;
+  w.motion.b_fwd = spec.b_fwd;
+  w.motion.k_rot = spec.k_rot;
+  return w;
+}
+
+}  // namespace swarmex

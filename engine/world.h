@@ -1,0 +1,49 @@
+#pragma once
+// A prepared world: the validated scenario with its ground-truth map, start
+// positions, reachable cells and calibrated forces. Built once per
+// configuration; any number of trials (seeds) run on it.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "agents/controllers.h"
+#include "engine/grid.h"
+#include "engine/scenario.h"
+#include "sensors/range_sensor.h"
+
+namespace swarmex {
+
+struct World {
+  Spec spec;
+  std::string map_label;               ///< "caves", or the PNG file's stem
+  OccupancyGrid grid;                  ///< ground truth
+  std::vector<std::uint8_t> reachable; ///< (cells) free and reachable from the start
+  std::int64_t reachable_free = 0;     ///< count of reachable cells
+  std::vector<Pose> start;             ///< (robots) nominal start poses
+  sensors::RangeSensorModel sensor;
+  agents::ForceParams forces;
+  agents::MotionParams motion;
+};
+
+/// The sensor a scenario describes.
+[[nodiscard]] sensors::RangeSensorModel sensor_model(const Spec& spec);
+
+/// Loads or generates the map named by `spec.map` at the scenario's size.
+/// Throws InputError (naming the `map` key) when a PNG is missing or corrupt.
+[[nodiscard]] OccupancyGrid load_map(const Spec& spec);
+
+/// The start lattice: points spaced start.spacing_m growing from the corner
+/// (start.x_m, start.y_m) in square rings, skipping points too close to a
+/// wall. The first n points for any n are the start of the same list.
+[[nodiscard]] std::vector<Pose> start_positions(const Spec& spec, const OccupancyGrid& grid,
+                                                std::int64_t count);
+
+/// Builds the world; throws InputError for a bad map or a swarm that does not fit.
+[[nodiscard]] World prepare_world(const Spec& spec);
+
+/// Prepares a world around a ground truth that is already loaded (a stored
+/// map, for replays): validates the start area and calibrates.
+[[nodiscard]] World prepare_world(const Spec& spec, OccupancyGrid grid, std::string map_label);
+
+}  // namespace swarmex

@@ -1,0 +1,624 @@
+#include "scenarios/generators/map_generators.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <numeric>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include "engine/random.h"
+
+namespace swarmex {
+namespace {
+
+// every length below is in metres; cell counts come from the resolution so a
+// map looks the same at any resolution
+constexpr double kWallThicknessM = 0.1;
+
+// rooms: target room pitch, wall jitter, doorway width and corner clearance
+constexpr double kRoomPitchM = 3.0;
+constexpr double kRoomJitterM = 0.25;
+constexpr double kDoorWidthM = 0.8;
+constexpr double kDoorCornerClearanceM = 0.3;
+constexpr double kExtraDoorProbability = 0.25;
+
+// caves: start square kept clear, how far the clearing fades out, the target
+// obstacle fraction before cleanup, the smallest rock kept and the narrowest
+// passage kept (the diameter of a disc that must fit through)
+constexpr double kStartLoM = 0.1;
+constexpr double kStartHiM = 1.6;
+constexpr double kStartBlendM = 1.0;
+constexpr double kCaveObstacleFraction = 0.27;
+constexpr double kMinRockAreaM2 = 0.05;
+constexpr double kMinPassageM = 0.3;
+// cut-off regions whose disc centres cover at least this area are joined by a
+// tunnel; the tunnel search spends 1 a cell of free space and kTunnelRockCost
+// a cell of rock, up to the cost of kTunnelBudgetM of free space
+constexpr double kMinPocketM2 = 0.1;
+constexpr int kTunnelRockCost = 3;
+constexpr double kTunnelBudgetM = 3.0;
+
+// one noise octave: lattice spacing and amplitude
+struct Octave {
+  double spacing_m;
+  double amplitude;
+};
+// a broad octave clumps the rocks, the middle one shapes them and the fine
+// ones roughen their edges
+constexpr std::array<Octave, 4> kCaveOctaves{{
+    {3.0, 0.45},
+    {1.1, 1.00},
+    {0.55, 0.40},
+    {0.27, 0.15},
+}};
+
+// tick numbers of the random draws, one per phase, so phases never share
+// numbers; the index is a running draw number within the phase
+enum Phase : std::uint64_t {
+  rooms_wall_x = 1,
+  rooms_wall_y = 2,
+  rooms_tree_order = 3,
+  rooms_extra_door = 4,
+  rooms_door_place = 5,
+  caves_lattice_offset = 10,
+  caves_lattice = 11,  // + octave number
+};
+
+RandomStream map_stream(std::uint64_t seed) { return RandomStream(seed, 0, Purpose::map_generator); }
+
+// a length in metres as a whole number of cells, at least one
+int cells_for(double metres, double resolution_m) {
+  return std::max(1, static_cast<int>(std::lround(metres / resolution_m)));
+}
+
+// sets the cells of the half-open box [x0, x1) x [y0, y1), clipped to the grid
+void fill_box(OccupancyGrid& grid, int x0, int y0, int x1, int y1, bool wall) {
+  const GridGeometry& g = grid.geometry();
+  x0 = std::max(x0, 0);
+  y0 = std::max(y0, 0);
+  x1 = std::min(x1, g.width);
+  y1 = std::min(y1, g.height);
+  for (int iy = y0; iy < y1; ++iy) {
+    for (int ix = x0; ix < x1; ++ix) grid.set_wall(ix, iy, wall);
+  }
+}
+
+// the outer wall, `t` cells thick, along all four edges
+void draw_boundary(OccupancyGrid& grid, int t) {
+  const GridGeometry& g = grid.geometry();
+  fill_box(grid, 0, 0, g.width, t, true);
+  fill_box(grid, 0, g.height - t, g.width, g.height, true);
+  fill_box(grid, 0, 0, t, g.height, true);
+  fill_box(grid, g.width - t, 0, g.width, g.height, true);
+}
+
+// rewrites the 4-connected region of cells equal to `from` that holds `seed`
+// to `to` (scanline fill: memory grows with the region's outline, not its
+// area), calling visit(cell) on each; returns the number of cells filled
+template <class Visit>
+std::int64_t flood_fill(std::vector<std::uint8_t>& v, const GridGeometry& g, std::int32_t seed,
+                        std::uint8_t from, std::uint8_t to, Visit&& visit) {
+  if (v[seed] != from) return 0;
+  const int w = g.width;
+  std::int64_t count = 0;
+  std::vector<std::int32_t> stack{seed};
+  while (!stack.empty()) {
+    const std::int32_t c = stack.back();
+    stack.pop_back();
+    if (v[c] != from) continue;
+    // widen the seed into the whole run of its row
+    const int y = c / w;
+    const std::int32_t row = y * w;
+    int xl = c - row;
+    int xr = xl;
+    while (xl > 0 && v[row + xl - 1] == from) --xl;
+    while (xr + 1 < w && v[row + xr + 1] == from) ++xr;
+    for (int x = xl; x <= xr; ++x) {
+      v[row + x] = to;
+      visit(row + x);
+    }
+    count += xr - xl + 1;
+    // queue one seed for each run touching it in the rows below and above
+    for (const int ny : {y - 1, y + 1}) {
+      if (ny < 0 || ny >= g.height) continue;
+      const std::int32_t nrow = ny * w;
+      bool in_run = false;
+      for (int x = xl; x <= xr; ++x) {
+        const bool open = v[nrow + x] == from;
+        if (open && !in_run) stack.push_back(nrow + x);
+        in_run = open;
+      }
+    }
+  }
+  return count;
+}
+
+// makes every free cell outside the 4-connected free region holding `seed` a
+// wall, so all free space is one component
+void fill_unreachable(OccupancyGrid& grid, std::int32_t seed) {
+  std::vector<std::uint8_t>& v = grid.cells();
+  flood_fill(v, grid.geometry(), seed, 0, 2, [](std::int32_t) {});
+  for (std::uint8_t& c : v) c = c == 2 ? 0 : 1;
+}
+
+// ---------------------------------------------------------------------------
+// rooms
+
+// positions (in cells) where the walls along one axis start: the boundary at
+// both ends, and interior walls near multiples of the room pitch, jittered
+std::vector<int> room_wall_starts(int cells, double resolution_m, int t, const RandomStream& rng,
+                                  std::uint64_t tick) {
+  const double extent_m = cells * resolution_m;
+  const int rooms = std::max(1, static_cast<int>(std::lround(extent_m / kRoomPitchM)));
+  const double pitch_m = extent_m / rooms;
+  const double jitter_m = std::min(kRoomJitterM, 0.1 * pitch_m);
+  std::vector<int> starts{0};
+  for (int k = 1; k < rooms; ++k) {
+    const double centre_m = k * pitch_m + jitter_m * (2.0 * rng.uniform(tick, k) - 1.0);
+    starts.push_back(static_cast<int>(std::lround(centre_m / resolution_m - 0.5 * t)));
+  }
+  starts.push_back(cells - t);
+  return starts;
+}
+
+// smallest-index representative of a union-find set
+int find_root(std::vector<int>& parent, int a) {
+  while (parent[a] != a) {
+    parent[a] = parent[parent[a]];
+    a = parent[a];
+  }
+  return a;
+}
+
+}  // namespace
+
+OccupancyGrid generate_square(const GridGeometry& geometry) {
+  OccupancyGrid grid(geometry);
+  if (geometry.cell_count() == 0) return grid;
+  draw_boundary(grid, cells_for(kWallThicknessM, geometry.resolution_m));
+  return grid;
+}
+
+OccupancyGrid generate_rooms(const GridGeometry& geometry, std::uint64_t seed) {
+  OccupancyGrid grid(geometry);
+  if (geometry.cell_count() == 0) return grid;
+  const double res = geometry.resolution_m;
+  const int t = cells_for(kWallThicknessM, res);
+  const RandomStream rng = map_stream(seed);
+
+  // wall lines: vx[i] / vy[j] is the first cell of the wall left of column i
+  // / below row j; room (i, j) is free over [vx[i] + t, vx[i + 1])
+  const std::vector<int> vx = room_wall_starts(geometry.width, res, t, rng, rooms_wall_x);
+  const std::vector<int> vy = room_wall_starts(geometry.height, res, t, rng, rooms_wall_y);
+  const int nx = static_cast<int>(vx.size()) - 1;
+  const int ny = static_cast<int>(vy.size()) - 1;
+  draw_boundary(grid, t);
+  for (int i = 1; i < nx; ++i) fill_box(grid, vx[i], 0, vx[i] + t, geometry.height, true);
+  for (int j = 1; j < ny; ++j) fill_box(grid, 0, vy[j], geometry.width, vy[j] + t, true);
+
+  // the interior wall segments between neighbouring rooms, in a fixed order
+  struct Edge {
+    int a, b;       // room numbers, i + j * nx
+    bool vertical;  // a wall along y, between (i, j) and (i + 1, j)
+    int i, j;       // the room left of / below the wall
+  };
+  std::vector<Edge> edges;
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      if (i + 1 < nx) edges.push_back({i + j * nx, i + 1 + j * nx, true, i, j});
+      if (j + 1 < ny) edges.push_back({i + j * nx, i + (j + 1) * nx, false, i, j});
+    }
+  }
+
+  // a random spanning tree of doorways (kruskal over seeded edge keys) makes
+  // every room reachable; a quarter of the other walls get a door for loops
+  std::vector<std::pair<std::uint64_t, int>> order;
+  for (int e = 0; e < static_cast<int>(edges.size()); ++e) {
+    order.emplace_back(rng.words(rooms_tree_order, e)[0], e);
+  }
+  std::sort(order.begin(), order.end());
+  std::vector<int> parent(static_cast<std::size_t>(nx * ny));
+  std::iota(parent.begin(), parent.end(), 0);
+  std::vector<bool> door(edges.size(), false);
+  for (const auto& [key, e] : order) {
+    const int ra = find_root(parent, edges[e].a);
+    const int rb = find_root(parent, edges[e].b);
+    if (ra == rb) continue;
+    parent[std::max(ra, rb)] = std::min(ra, rb);
+    door[e] = true;
+  }
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    if (!door[e] && rng.uniform(rooms_extra_door, e) < kExtraDoorProbability) door[e] = true;
+  }
+
+  // cut each doorway through its wall, clear of the corners where possible
+  const int dw = cells_for(kDoorWidthM, res);
+  const int margin = cells_for(kDoorCornerClearanceM, res);
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    if (!door[e]) continue;
+    const Edge& d = edges[e];
+    // the free span along the wall, between the walls that cross it
+    const int lo = d.vertical ? vy[d.j] + t : vx[d.i] + t;
+    const int hi = d.vertical ? vy[d.j + 1] : vx[d.i + 1];
+    int start = lo + std::max(0, (hi - lo - dw) / 2);
+    if (hi - lo >= dw + 2 * margin) {
+      start = static_cast<int>(rng.integer(rooms_door_place, e, lo + margin, hi - margin - dw));
+    }
+    const int end = std::min(hi, start + dw);
+    if (d.vertical) {
+      fill_box(grid, vx[d.i + 1], start, vx[d.i + 1] + t, end, false);
+    } else {
+      fill_box(grid, start, vy[d.j + 1], end, vy[d.j + 1] + t, false);
+    }
+  }
+  return grid;
+}
+
+// ---------------------------------------------------------------------------
+// caves
+
+namespace {
+
+// a smooth step from 0 at t <= 0 to 1 at t >= 1
+double smoothstep(double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
+// seeded value noise: a sum of octaves, each a lattice of uniform values in
+// [-1, 1] blended with smooth interpolation; evaluated a row at a time so a
+// cell costs two lookups and a blend per octave
+class CaveField {
+ public:
+  CaveField(const GridGeometry& g, const RandomStream& rng) : g_(g) {
+    for (std::size_t o = 0; o < kCaveOctaves.size(); ++o) {
+      Lattice& l = lattice_[o];
+      l.spacing_m = kCaveOctaves[o].spacing_m;
+      l.amplitude = kCaveOctaves[o].amplitude;
+      // offset each lattice by a random fraction so octaves do not line up
+      l.offset_x = l.spacing_m * rng.uniform(caves_lattice_offset, o, 0);
+      l.offset_y = l.spacing_m * rng.uniform(caves_lattice_offset, o, 1);
+      l.nx = static_cast<int>(std::floor((g.width_m() + l.offset_x) / l.spacing_m)) + 2;
+      l.ny = static_cast<int>(std::floor((g.height_m() + l.offset_y) / l.spacing_m)) + 2;
+      // lattice values keyed by (column, row) alone, independent of map size
+      l.values.resize(static_cast<std::size_t>(l.nx) * l.ny);
+      for (int j = 0; j < l.ny; ++j) {
+        for (int i = 0; i < l.nx; ++i) {
+          const std::uint64_t key = (static_cast<std::uint64_t>(j) << 32) | static_cast<std::uint64_t>(i);
+          l.values[static_cast<std::size_t>(j) * l.nx + i] =
+              2.0 * rng.uniform(caves_lattice + o, key) - 1.0;
+        }
+      }
+      // per column: the lattice cell and the blend weight within it
+      l.column.resize(static_cast<std::size_t>(g.width));
+      l.weight.resize(static_cast<std::size_t>(g.width));
+      for (int x = 0; x < g.width; ++x) {
+        const double u = (g.center_x(x) + l.offset_x) / l.spacing_m;
+        const double fu = std::floor(u);
+        l.column[x] = static_cast<int>(fu);
+        l.weight[x] = smoothstep(u - fu);
+      }
+      l.row.resize(static_cast<std::size_t>(l.nx));
+      lowest_ -= l.amplitude;
+    }
+  }
+
+  // the field over row y, written to out[0 .. width), with the start corner
+  // pulled down to the field's lowest value so it stays clear
+  void row(int y, double* out) {
+    std::fill(out, out + g_.width, 0.0);
+    for (Lattice& l : lattice_) {
+      // blend the two lattice rows around y once for the whole grid row
+      const double v = (g_.center_y(y) + l.offset_y) / l.spacing_m;
+      const int j = static_cast<int>(std::floor(v));
+      const double fy = smoothstep(v - j);
+      const double* r0 = &l.values[static_cast<std::size_t>(j) * l.nx];
+      const double* r1 = r0 + l.nx;
+      for (int i = 0; i < l.nx; ++i) l.row[i] = r0[i] + (r1[i] - r0[i]) * fy;
+      // then along the row
+      const double* r = l.row.data();
+      for (int x = 0; x < g_.width; ++x) {
+        const int i = l.column[x];
+        out[x] += l.amplitude * (r[i] + (r[i + 1] - r[i]) * l.weight[x]);
+      }
+    }
+    // fade towards the lowest value near the start square
+    const double dy = std::max({kStartLoM - g_.center_y(y), 0.0, g_.center_y(y) - kStartHiM});
+    if (dy >= kStartBlendM) return;
+    const int x_end = std::min(g_.width, g_.cell_x(kStartHiM + kStartBlendM) + 1);
+    for (int x = 0; x < x_end; ++x) {
+      const double cx = g_.center_x(x);
+      const double dx = std::max({kStartLoM - cx, 0.0, cx - kStartHiM});
+      const double s = 1.0 - smoothstep(std::sqrt(dx * dx + dy * dy) / kStartBlendM);
+      out[x] = out[x] * (1.0 - s) + lowest_ * s;
+    }
+  }
+
+ private:
+  struct Lattice {
+    double spacing_m = 0, amplitude = 0, offset_x = 0, offset_y = 0;
+    int nx = 0, ny = 0;
+    std::vector<double> values;  // (ny x nx), row-major
+    std::vector<int> column;     // lattice column left of each grid column
+    std::vector<double> weight;  // smoothed blend weight of each grid column
+    std::vector<double> row;     // scratch: the lattice blended to one y
+  };
+  const GridGeometry& g_;
+  std::array<Lattice, kCaveOctaves.size()> lattice_;
+  double lowest_ = 0.0;
+};
+
+// turns obstacle components smaller than min_cells back into free space
+void remove_specks(std::vector<std::uint8_t>& v, const GridGeometry& g, std::int64_t min_cells) {
+  std::vector<std::int32_t> speck;
+  for (std::int32_t c = 0; c < static_cast<std::int32_t>(v.size()); ++c) {
+    if (v[c] != 1) continue;
+    speck.clear();
+    // mark the component 2 and remember its first min_cells cells
+    const std::int64_t n = flood_fill(v, g, c, 1, 2, [&](std::int32_t cell) {
+      if (static_cast<std::int64_t>(speck.size()) < min_cells) speck.push_back(cell);
+    });
+    if (n < min_cells) {
+      for (const std::int32_t cell : speck) v[cell] = 0;
+    }
+  }
+  for (std::uint8_t& c : v) c = c == 2 ? 1 : c;
+}
+
+// per row, the distance along the row from each cell to the nearest cell for
+// which hit(value) holds (0 on such a cell), capped at 255; the grid's left
+// and right edges count as hits when edge_hits
+template <class Hit>
+void row_distances(const std::uint8_t* src, std::uint8_t* dst, int w, bool edge_hits, Hit hit) {
+  int run = edge_hits ? 0 : 255;
+  for (int x = 0; x < w; ++x) {
+    run = hit(src[x]) ? 0 : std::min(run + 1, 255);
+    dst[x] = static_cast<std::uint8_t>(run);
+  }
+  run = edge_hits ? 0 : 255;
+  for (int x = w - 1; x >= 0; --x) {
+    run = hit(src[x]) ? 0 : std::min(run + 1, 255);
+    dst[x] = static_cast<std::uint8_t>(std::min<int>(dst[x], run));
+  }
+}
+
+// centre values used while joining the disc-centre components
+enum Centre : std::uint8_t {
+  no_centre = 0,  // the disc does not fit here
+  unvisited = 1,  // a centre not yet looked at
+  reached = 2,    // joined to the start
+  current = 3,    // the component being joined now
+  deferred = 4,   // could not be joined on this pass
+};
+
+// joins every sizeable component of disc centres to the reached ones by the
+// cheapest path (a free cell costs 1, a rock cell rock_cost, up to budget),
+// whose cells become reached centres, so the later dilation carves a tunnel
+// one disc wide through the narrow gap (or thin rock) that cut it off.
+// Dial's bucket queue keeps each search linear in the cells it touches;
+// scratch (all zero on entry and exit) holds the settled parent directions.
+void join_centre_components(std::vector<std::uint8_t>& centre, const std::vector<std::uint8_t>& rock,
+                            std::vector<std::uint8_t>& scratch, const GridGeometry& g, int margin,
+                            std::int64_t min_component, int rock_cost, int budget) {
+  const int w = g.width;
+  const std::int32_t step[4] = {1, -1, w, -w};
+  // scratch: 0 unsettled, 1 + k came from step k, 5 a source
+  constexpr std::uint8_t source = 5;
+  auto usable = [&](std::int32_t c) {
+    const int x = c % w;
+    const int y = c / w;
+    return x >= margin && y >= margin && x < w - margin && y < g.height - margin;
+  };
+  std::vector<std::vector<std::pair<std::int32_t, std::uint8_t>>> buckets(
+      static_cast<std::size_t>(budget) + 1);
+  std::vector<std::int32_t> settled;
+
+  // cheapest path from the current component to a reached centre; returns
+  // whether one was found within the budget
+  auto join = [&](const std::vector<std::int32_t>& sources) {
+    for (const std::int32_t c : sources) buckets[0].emplace_back(c, source);
+    bool found = false;
+    for (int cost = 0; cost <= budget && !found; ++cost) {
+      for (std::size_t k = 0; k < buckets[cost].size() && !found; ++k) {
+        const auto [c, from] = buckets[cost][k];
+        if (scratch[c] != 0) continue;
+        scratch[c] = from;
+        settled.push_back(c);
+        if (centre[c] == reached) {
+          // walk back to the component, making the path reached centres
+          std::int32_t p = c;
+          while (scratch[p] != source) {
+            p -= step[scratch[p] - 1];
+            if (centre[p] != current) centre[p] = reached;
+          }
+          found = true;
+          break;
+        }
+        for (int d = 0; d < 4; ++d) {
+          const std::int32_t n = c + step[d];
+          if (!usable(n) || scratch[n] != 0 || centre[n] == current) continue;
+          const int next = cost + (rock[n] != 0 ? rock_cost : 1);
+          if (next <= budget) buckets[next].emplace_back(n, static_cast<std::uint8_t>(1 + d));
+        }
+      }
+    }
+    for (auto& b : buckets) b.clear();
+    for (const std::int32_t c : settled) scratch[c] = 0;
+    settled.clear();
+    return found;
+  };
+
+  // a component may only reach the start through one joined after it, so
+  // retry the deferred ones while any pass still joins something
+  std::vector<std::int32_t> sources;
+  for (bool progress = true; progress;) {
+    progress = false;
+    bool any_deferred = false;
+    for (std::int32_t c = 0; c < static_cast<std::int32_t>(centre.size()); ++c) {
+      if (centre[c] != unvisited) continue;
+      // the component's cells next to a non-centre cell start the search
+      sources.clear();
+      const std::int64_t size = flood_fill(centre, g, c, unvisited, current, [&](std::int32_t cell) {
+        for (const std::int32_t s : step) {
+          if (centre[cell + s] == no_centre) {
+            sources.push_back(cell);
+            break;
+          }
+        }
+      });
+      const bool joined = size >= min_component && join(sources);
+      flood_fill(centre, g, c, current, joined ? reached : deferred, [](std::int32_t) {});
+      progress = progress || joined;
+      any_deferred = any_deferred || !joined;
+    }
+    if (!progress || !any_deferred) break;
+    for (std::uint8_t& v : centre) {
+      if (v == deferred) v = unvisited;
+    }
+  }
+}
+
+// keeps the free space that a disc of the given radius can sweep while
+// rolling from `seed` (a morphological opening restricted to what the disc
+// can reach), after tunnelling through the narrow gaps that would cut off
+// sizeable regions: every free cell ends up on a path at least one disc wide
+// from the start, and cracks and small pockets too narrow for it become rock.
+// The disc is the cells with dx^2 + dy^2 <= r^2; erosion and dilation both
+// work on per-row distances, so a cell costs one compare per disc row.
+void keep_disc_reachable(OccupancyGrid& grid, std::int32_t seed, double radius_cells,
+                         int boundary_cells) {
+  const GridGeometry& g = grid.geometry();
+  const double res = g.resolution_m;
+  const int w = g.width;
+  const int h = g.height;
+  const int rmax = static_cast<int>(std::floor(radius_cells));
+  // half-width of the disc on each row offset
+  std::vector<std::uint8_t> half(static_cast<std::size_t>(rmax) + 1);
+  for (int dy = 0; dy <= rmax; ++dy) {
+    half[dy] = static_cast<std::uint8_t>(
+        std::floor(std::sqrt(radius_cells * radius_cells - dy * dy) + 1e-9));
+  }
+  std::vector<std::uint8_t>& cells = grid.cells();
+  std::vector<std::uint8_t> dist(cells.size());
+  std::vector<std::uint8_t> centre(cells.size(), no_centre);
+
+  // erosion: a cell can hold the disc when on every disc row the nearest wall
+  // lies beyond the disc's half-width there
+  for (int y = 0; y < h; ++y) {
+    row_distances(&cells[static_cast<std::size_t>(y) * w], &dist[static_cast<std::size_t>(y) * w],
+                  w, true, [](std::uint8_t c) { return c != 0; });
+  }
+  for (int y = rmax; y + rmax < h; ++y) {
+    std::uint8_t* out = &centre[static_cast<std::size_t>(y) * w];
+    std::fill(out, out + w, unvisited);
+    for (int dy = -rmax; dy <= rmax; ++dy) {
+      const std::uint8_t* d = &dist[static_cast<std::size_t>(y + dy) * w];
+      const std::uint8_t lim = half[std::abs(dy)];
+      for (int x = 0; x < w; ++x) out[x] &= static_cast<std::uint8_t>(d[x] > lim);
+    }
+  }
+
+  // the disc centres reachable from the seed, then every sizeable region
+  // joined to them (tunnels stay a disc clear of the boundary wall)
+  flood_fill(centre, g, seed, unvisited, reached, [](std::int32_t) {});
+  std::fill(dist.begin(), dist.end(), 0);
+  join_centre_components(centre, cells, dist, g, boundary_cells + rmax + 1,
+                         static_cast<std::int64_t>(std::ceil(kMinPocketM2 / (res * res))),
+                         kTunnelRockCost, cells_for(kTunnelBudgetM, res));
+
+  // dilation: a cell is free when some reached centre's disc covers it
+  for (int y = 0; y < h; ++y) {
+    row_distances(&centre[static_cast<std::size_t>(y) * w], &dist[static_cast<std::size_t>(y) * w],
+                  w, false, [](std::uint8_t c) { return c == reached; });
+  }
+  for (int y = 0; y < h; ++y) {
+    std::uint8_t* out = &cells[static_cast<std::size_t>(y) * w];
+    std::fill(out, out + w, 0);  // 0 here means "not covered"
+    for (int dy = std::max(-rmax, -y); dy <= rmax && y + dy < h; ++dy) {
+      const std::uint8_t* d = &dist[static_cast<std::size_t>(y + dy) * w];
+      const std::uint8_t lim = half[std::abs(dy)];
+      for (int x = 0; x < w; ++x) out[x] |= static_cast<std::uint8_t>(d[x] <= lim);
+    }
+    for (int x = 0; x < w; ++x) out[x] ^= 1;  // covered -> free (0), else wall (1)
+  }
+}
+
+}  // namespace
+
+OccupancyGrid generate_caves(const GridGeometry& geometry, std::uint64_t seed) {
+  OccupancyGrid grid(geometry);
+  if (geometry.cell_count() == 0) return grid;
+  const GridGeometry& g = geometry;
+  const double res = g.resolution_m;
+  const int t = cells_for(kWallThicknessM, res);
+  const RandomStream rng = map_stream(seed);
+  CaveField field(g, rng);
+  std::vector<double> row(static_cast<std::size_t>(g.width));
+
+  // pick the threshold as a quantile of the field over the interior, sampled
+  // on a sparse sub-lattice of about a million cells on big maps
+  const int stride = std::max<int>(1, static_cast<int>(std::ceil(std::sqrt(g.cell_count() / 1.0e6))));
+  std::vector<double> samples;
+  for (int y = t; y < g.height - t; y += stride) {
+    field.row(y, row.data());
+    for (int x = t; x < g.width - t; x += stride) samples.push_back(row[x]);
+  }
+  double threshold = 0.0;
+  if (!samples.empty()) {
+    const auto k = static_cast<std::size_t>((1.0 - kCaveObstacleFraction) * (samples.size() - 1));
+    std::nth_element(samples.begin(), samples.begin() + static_cast<std::ptrdiff_t>(k), samples.end());
+    threshold = samples[k];
+  }
+  samples = {};
+
+  // rock wherever the field rises above the threshold
+  for (int y = 0; y < g.height; ++y) {
+    field.row(y, row.data());
+    std::uint8_t* out = &grid.cells()[static_cast<std::size_t>(y) * g.width];
+    for (int x = 0; x < g.width; ++x) out[x] = row[x] > threshold ? 1 : 0;
+  }
+  draw_boundary(grid, t);
+
+  // the start square, clipped to the interior, and a seed cell at its centre
+  const int s0 = std::max(t, g.cell_x(kStartLoM));
+  const int s1x = std::min(g.width - t, g.cell_x(kStartHiM));
+  const int s1y = std::min(g.height - t, g.cell_y(kStartHiM));
+  if (s1x <= s0 || s1y <= s0) return grid;  // too small for a cave
+  fill_box(grid, s0, s0, s1x, s1y, false);
+  const std::int32_t start = g.index((s0 + s1x) / 2, (s0 + s1y) / 2);
+
+  // cleanup: drop tiny rocks, then keep only the free space a robot-sized
+  // disc can reach from the start through passages at least kMinPassageM wide
+  const auto min_rock = static_cast<std::int64_t>(std::ceil(kMinRockAreaM2 / (res * res)));
+  remove_specks(grid.cells(), g, min_rock);
+  keep_disc_reachable(grid, start, std::min(250.0, 0.5 * kMinPassageM / res), t);
+  draw_boundary(grid, t);
+  // the disc rounds the corners of the start square; give them back
+  fill_box(grid, s0, s0, s1x, s1y, false);
+  fill_unreachable(grid, start);
+  return grid;
+}
+
+const std::vector<std::string>& builtin_map_names() {
+  static const std::vector<std::string> names{"square", "rooms", "caves"};
+  return names;
+}
+
+bool is_builtin_map(const std::string& name) {
+  const auto& names = builtin_map_names();
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+OccupancyGrid generate_map(const std::string& name, const GridGeometry& geometry,
+                           std::uint64_t seed) {
+  if (name == "square") return generate_square(geometry);
+  if (name == "rooms") return generate_rooms(geometry, seed);
+  if (name == "caves") return generate_caves(geometry, seed);
+  throw std::invalid_argument("unknown map '" + name + "'");
+}
+
+}  // namespace swarmex

@@ -1,0 +1,47 @@
+#pragma once
+// The range sensor: exact grid traversal for walls, exact ray-circle hits for
+// other robots, optional Gaussian range noise and beam dropout.
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/beams.h"
+#include "engine/grid.h"
+#include "engine/random.h"
+#include "engine/spatial_index.h"
+#include "engine/types.h"
+
+namespace swarmex::sensors {
+
+struct RangeSensorModel {
+  BeamFan fan;
+  double robot_radius_m = 0.06;
+  double noise_sigma_m = 0.0;
+  double dropout = 0.0;
+};
+
+/// Where the other robots are (the world's poses, read-only during sensing).
+struct RobotBodies {
+  const double* x = nullptr;  // (robots)
+  const double* y = nullptr;  // (robots)
+  const SpatialIndex* index = nullptr;
+  double radius_m = 0.06;
+};
+
+/// Distance along a unit ray to the first wall cell (or the grid's edge), or
+/// max_t when none is met within max_t.
+[[nodiscard]] double cast_to_wall(const OccupancyGrid& grid, double ox, double oy, double dx,
+                                  double dy, double max_t, bool& hit);
+
+/// Smallest t >= 0 where the ray meets a circle, or +inf.
+[[nodiscard]] double ray_circle(double ox, double oy, double dx, double dy, double cx,
+                                double cy, double r);
+
+/// One scan for robot `self` at `pose`: fills range_m[k] and hit[k] for each
+/// beam k. Noise draws come from `noise` at counter `tick`.
+void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotBodies& bodies,
+          int self, const Pose& pose, const RandomStream& noise, const RandomStream& dropout,
+          std::uint64_t tick, double* range_m, std::uint8_t* hit,
+          std::vector<int>& scratch_neighbours);
+
+}  // namespace swarmex::sensors
