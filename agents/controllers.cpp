@@ -10,7 +10,9 @@ Eigen::Vector2d wall_force(const ControlInput& in, const ForceParams& p) {
   const double sh = std::sin(in.pose.theta);
   for (int k = 0; k < in.fan->size(); ++k) {
     if (in.hit[k] == kHitNone || in.hit[k] == kHitDropped) continue;
-    if (in.range_m[k] >= in.fan->range_m) continue;
+    // a reading within a nanometre of the maximum is no closer than it: this
+    // keeps ties (a wall exactly at the maximum range) symmetric
+    if (in.range_m[k] >= in.fan->range_m - kRangeTieM) continue;
     double dx, dy;
     in.fan->direction(ch, sh, k, dx, dy);
     const double px = in.pose.x + in.range_m[k] * dx;

@@ -13,6 +13,9 @@
 
 namespace swarmex::agents {
 
+/// Readings this close to the sensor's maximum count as maximum range.
+constexpr double kRangeTieM = 1e-9;
+
 struct ForceParams {
   double q_wall = 1.0;        ///< calibrated: a wall at 1 m ahead gives |F| = 1
   double q_frontier = 1.0;    ///< calibrated: one open-space half scan gives |F| = 1

@@ -1,6 +1,7 @@
 #pragma once
 // Typed errors for bad user input. The CLI turns them into exit code 2.
 
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -23,11 +24,13 @@ class InputError : public std::runtime_error {
  private:
   static std::string format(const std::string& file, int line, const std::string& key,
                             const std::string& message) {
-    std::string where = file.empty() ? std::string("<input>") : file;
-    if (line > 0) where += ":" + std::to_string(line);
-    std::string what = where + ": ";
-    if (!key.empty()) what += "key '" + key + "': ";
-    return what + message;
+    std::ostringstream what;
+    what << (file.empty() ? "<input>" : file);
+    if (line > 0) what << ':' << line;
+    what << ": ";
+    if (!key.empty()) what << "key '" << key << "': ";
+    what << message;
+    return what.str();
   }
 
   std::string file_;

@@ -1,7 +1,10 @@
 #include "engine/physics.h"
 
 #include <cmath>
+#include <atomic>
 #include <numbers>
+
+#include "engine/parallel.h"
 
 namespace swarmex::physics {
 
@@ -36,6 +39,20 @@ bool overlaps_other(const MoveSet& m, int i) {
     hit = dx * dx + dy * dy < min_d2;
   });
   return hit;
+}
+
+void resolve_stalls(MoveSet& m, int n, int grain, std::vector<std::uint8_t>& next) {
+  for (;;) {
+    next.assign(m.stalled, m.stalled + n);
+    std::atomic<bool> changed{false};
+    for_each_index(n, grain, [&](int i) {
+      if (m.stalled[i] || !overlaps_other(m, i)) return;
+      next[i] = 1;
+      changed.store(true, std::memory_order_relaxed);
+    });
+    std::copy(next.begin(), next.end(), m.stalled);
+    if (!changed.load()) return;
+  }
 }
 
 }  // namespace swarmex::physics

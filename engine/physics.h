@@ -3,6 +3,7 @@
 // for moves that would overlap a wall or another robot.
 
 #include <cstdint>
+#include <vector>
 
 #include "engine/grid.h"
 #include "engine/spatial_index.h"
@@ -20,7 +21,7 @@ struct MoveSet {
   const double* y = nullptr;
   const double* px = nullptr;  // (robots) proposed
   const double* py = nullptr;
-  const std::uint8_t* stalled = nullptr;  // (robots) 1 = stays put
+  std::uint8_t* stalled = nullptr;  // (robots) 1 = stays put
   const SpatialIndex* index = nullptr;    // over the current poses
   double radius_m = 0.06;
   double reach_m = 0.0;  ///< 2 radius + 2 max step: candidates for overlap
@@ -28,5 +29,11 @@ struct MoveSet {
 
 /// Whether robot i's proposal overlaps where another robot will stand.
 [[nodiscard]] bool overlaps_other(const MoveSet& m, int i);
+
+/// Given the robots already stalled (by walls), stalls every robot whose
+/// proposal overlaps another's proposal or a stalled robot, until nothing
+/// changes. Each round reads only the previous round's flags, so the result
+/// (the least fixpoint) does not depend on order or threads.
+void resolve_stalls(MoveSet& m, int n, int grain, std::vector<std::uint8_t>& scratch);
 
 }  // namespace swarmex::physics

@@ -1,7 +1,5 @@
 #include "engine/trial.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 #include <xxhash.h>
 
 #include <algorithm>
@@ -15,6 +13,7 @@
 #include "agents/controllers.h"
 #include "agents/local_map.h"
 #include "comms/sharing.h"
+#include "engine/parallel.h"
 #include "engine/physics.h"
 #include "engine/random.h"
 #include "engine/spatial_index.h"
@@ -41,19 +40,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// Runs f(i) for i in [0, n): in parallel chunks of at least `grain`, or
-/// inline when there is no more than one chunk of work.
-template <class F>
-void for_each_index(int n, int grain, F&& f) {
-  if (n <= grain) {
-    for (int i = 0; i < n; ++i) f(i);
-    return;
-  }
-  tbb::parallel_for(tbb::blocked_range<int>(0, n, grain), [&](const tbb::blocked_range<int>& r) {
-    for (int i = r.begin(); i != r.end(); ++i) f(i);
-  });
-}
-
 /// Everything that changes during a trial, as flat arrays by robot id.
 struct State {
   int n = 0;
@@ -78,6 +64,7 @@ struct State {
   std::vector<double> hist_x, hist_y;  // (robots x window+1) ring of past positions
   int hist_len = 0;
   std::vector<int> due;
+  std::vector<std::uint8_t> scratch_stalled;
   SpatialIndex index;
 
   [[nodiscard]] LocalMap& map_of(int i) { return maps.size() == 1 ? maps[0] : maps[i]; }
@@ -387,22 +374,10 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       s.ptheta[i] = p.theta;
       s.stalled[i] = world.grid.disc_hits_wall(p.x, p.y, spec.robot_radius_m) ? 1 : 0;
     });
-    // stalling can block others: iterate to the fixpoint, reading last round's flags
-    const physics::MoveSet moves{s.x.data(), s.y.data(), s.px.data(), s.py.data(),
-                                 s.stalled.data(), &s.index, spec.robot_radius_m,
-                                 2 * spec.robot_radius_m + 2 * max_step};
-    std::vector<std::uint8_t> next_stalled;
-    for (;;) {
-      next_stalled = s.stalled;
-      std::atomic<bool> changed{false};
-      for_each_index(n, move_grain, [&](int i) {
-        if (s.stalled[i] || !physics::overlaps_other(moves, i)) return;
-        next_stalled[i] = 1;
-        changed.store(true, std::memory_order_relaxed);
-      });
-      s.stalled.swap(next_stalled);
-      if (!changed.load()) break;
-    }
+    physics::MoveSet moves{s.x.data(), s.y.data(), s.px.data(), s.py.data(),
+                           s.stalled.data(), &s.index, spec.robot_radius_m,
+                           2 * spec.robot_radius_m + 2 * max_step};
+    physics::resolve_stalls(moves, n, move_grain, s.scratch_stalled);
     for (int i = 0; i < n; ++i) {
       if (s.stalled[i]) {
         ++s.stalled_ticks[i];

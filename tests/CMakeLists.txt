@@ -1,1 +1,26 @@
-# placeholder
+find_package(Catch2 REQUIRED)
+include(Catch)
+
+add_executable(swarmex_tests
+  main_test.cpp
+  engine/raycast_test.cpp
+  engine/grid_test.cpp
+  engine/png_io_test.cpp
+  engine/scenario_test.cpp
+  engine/physics_test.cpp
+  engine/calibration_test.cpp
+  engine/trial_test.cpp
+  engine/determinism_test.cpp
+  sensors/range_sensor_test.cpp
+  agents/local_map_test.cpp
+  agents/controllers_test.cpp
+  comms/sharing_test.cpp
+  scenarios/map_generators_test.cpp
+  e2e/cli_test.cpp)
+target_link_libraries(swarmex_tests PRIVATE swarmex_engine Catch2::Catch2)
+target_include_directories(swarmex_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(swarmex_tests PRIVATE
+  SWARMEX_BIN="$<TARGET_FILE:swarmex>"
+  SWARMEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(swarmex_tests swarmex)
+catch_discover_tests(swarmex_tests)

@@ -18,7 +18,4 @@ Action add_run_command(CLI::App& app);
 Action add_info_command(CLI::App& app);
 Action add_map_command(CLI::App& app);
 
-/// Sets the worker thread count for this process (0: all cores); returns it.
-int set_threads(int threads);
-
 }  // namespace swarmex::cli

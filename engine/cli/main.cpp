@@ -1,26 +1,10 @@
 // swarmex: swarm-robot exploration studies from the command line.
 
-#include <tbb/global_control.h>
-
 #include <iostream>
 #include <map>
-#include <memory>
-#include <thread>
 
 #include "engine/cli/commands.h"
 #include "engine/error.h"
-
-namespace swarmex::cli {
-
-int set_threads(int threads) {
-  static std::unique_ptr<tbb::global_control> control;
-  const int n = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  control = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                  static_cast<std::size_t>(n));
-  return n;
-}
-
-}  // namespace swarmex::cli
 
 int main(int argc, char** argv) {
   using namespace swarmex::cli;

@@ -19,7 +19,7 @@ Action add_map_command(CLI::App& app) {
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("map", "write a scenario's ground-truth map as a PNG");
   cmd->add_option("scenario", o->scenario, "scenario TOML (default: the embedded default)");
-  cmd->add_option("--set", o->sets, "override a scenario key, e.g. --set map=rooms");
+  cmd->add_option("--set", o->sets, "override a scenario key, e.g. --set map=rooms")->allow_extra_args(false);
   cmd->add_option("--out", o->out, "PNG to write")->required();
   return [o] {
     const Spec spec = load_scenario(o->scenario, o->sets);

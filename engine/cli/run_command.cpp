@@ -14,6 +14,7 @@
 #include "engine/cli/commands.h"
 #include "engine/error.h"
 #include "engine/hdf5_io.h"
+#include "engine/parallel.h"
 #include "engine/render.h"
 #include "engine/trial.h"
 #include "engine/world.h"
@@ -51,7 +52,7 @@ int run(const RunOptions& o, const std::string& command_line) {
   const Spec spec = load_scenario(o.scenario, sets);
   check_output(o.out, "--out");
   check_output(o.png, "--png");
-  const int threads = set_threads(o.threads);
+  const int threads = thread_count(o.threads);
   const World world = prepare_world(spec);
 
   TrialOptions options;
@@ -66,7 +67,9 @@ int run(const RunOptions& o, const std::string& command_line) {
     };
   }
   const auto start = std::chrono::steady_clock::now();
-  const TrialResult result = run_trial(world, static_cast<std::uint64_t>(spec.seed), options);
+  const TrialResult result = with_threads(threads, [&] {
+    return run_trial(world, static_cast<std::uint64_t>(spec.seed), options);
+  });
   if (!o.quiet && tty) std::fprintf(stderr, "\r%50s\r", "");
 
   if (!o.out.empty()) {
@@ -110,7 +113,8 @@ Action add_run_command(CLI::App& app) {
                   "scenario TOML (default: the embedded caves, 10 robots, vf-frontier, no sharing)");
   cmd->add_option("--seed", o->seed, "trial seed (overrides the scenario's seed)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", o->threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--set", o->sets, "override a scenario key: --set key=value (repeatable)");
+  cmd->add_option("--set", o->sets, "override a scenario key: --set key=value (repeatable)")
+      ->allow_extra_args(false);
   cmd->add_option("--out", o->out, "write the results to this HDF5 file");
   cmd->add_option("--png", o->png, "write an image of the swarm's map and trails");
   cmd->add_flag("--quiet", o->quiet, "no progress line");

@@ -32,7 +32,7 @@ constexpr double kExtraDoorProbability = 0.25;
 constexpr double kStartLoM = 0.1;
 constexpr double kStartHiM = 1.6;
 constexpr double kStartBlendM = 1.0;
-constexpr double kCaveObstacleFraction = 0.27;
+constexpr double kCaveObstacleFraction = 0.28;
 constexpr double kMinRockAreaM2 = 0.05;
 constexpr double kMinPassageM = 0.3;
 // cut-off regions whose disc centres cover at least this area are joined by a
@@ -52,8 +52,8 @@ struct Octave {
 constexpr std::array<Octave, 4> kCaveOctaves{{
     {3.0, 0.45},
     {1.1, 1.00},
-    {0.55, 0.40},
-    {0.27, 0.15},
+    {0.55, 0.50},
+    {0.27, 0.25},
 }};
 
 // tick numbers of the random draws, one per phase, so phases never share
@@ -135,14 +135,6 @@ std::int64_t flood_fill(std::vector<std::uint8_t>& v, const GridGeometry& g, std
     }
   }
   return count;
-}
-
-// makes every free cell outside the 4-connected free region holding `seed` a
-// wall, so all free space is one component
-void fill_unreachable(OccupancyGrid& grid, std::int32_t seed) {
-  std::vector<std::uint8_t>& v = grid.cells();
-  flood_fill(v, grid.geometry(), seed, 0, 2, [](std::int32_t) {});
-  for (std::uint8_t& c : v) c = c == 2 ? 0 : 1;
 }
 
 // ---------------------------------------------------------------------------
@@ -284,13 +276,17 @@ class CaveField {
       l.offset_y = l.spacing_m * rng.uniform(caves_lattice_offset, o, 1);
       l.nx = static_cast<int>(std::floor((g.width_m() + l.offset_x) / l.spacing_m)) + 2;
       l.ny = static_cast<int>(std::floor((g.height_m() + l.offset_y) / l.spacing_m)) + 2;
-      // lattice values keyed by (column, row) alone, independent of map size
+      // lattice values keyed by (column, row) alone, independent of map size;
+      // one draw gives four neighbouring columns
       l.values.resize(static_cast<std::size_t>(l.nx) * l.ny);
       for (int j = 0; j < l.ny; ++j) {
-        for (int i = 0; i < l.nx; ++i) {
-          const std::uint64_t key = (static_cast<std::uint64_t>(j) << 32) | static_cast<std::uint64_t>(i);
-          l.values[static_cast<std::size_t>(j) * l.nx + i] =
-              2.0 * rng.uniform(caves_lattice + o, key) - 1.0;
+        for (int i = 0; i < l.nx; i += 4) {
+          const std::uint64_t key = (static_cast<std::uint64_t>(j) << 32) | static_cast<std::uint64_t>(i / 4);
+          const auto words = rng.words(caves_lattice + o, key);
+          for (int k = 0; k < 4 && i + k < l.nx; ++k) {
+            l.values[static_cast<std::size_t>(j) * l.nx + i + k] =
+                2.0 * RandomStream::to_unit(words[k]) - 1.0;
+          }
         }
       }
       // per column: the lattice cell and the blend weight within it
@@ -307,9 +303,9 @@ class CaveField {
     }
   }
 
-  // the field over row y, written to out[0 .. width), with the start corner
-  // pulled down to the field's lowest value so it stays clear
-  void row(int y, double* out) {
+  // the field over row y, written to out[0 .. width); with clear_start the
+  // start corner is pulled down to the field's lowest value so it stays clear
+  void row(int y, double* out, bool clear_start) {
     std::fill(out, out + g_.width, 0.0);
     for (Lattice& l : lattice_) {
       // blend the two lattice rows around y once for the whole grid row
@@ -319,14 +315,16 @@ class CaveField {
       const double* r0 = &l.values[static_cast<std::size_t>(j) * l.nx];
       const double* r1 = r0 + l.nx;
       for (int i = 0; i < l.nx; ++i) l.row[i] = r0[i] + (r1[i] - r0[i]) * fy;
-      // then along the row
-      const double* r = l.row.data();
-      for (int x = 0; x < g_.width; ++x) {
+      // then along the row, one lattice cell's run of columns at a time
+      for (int x = 0; x < g_.width;) {
         const int i = l.column[x];
-        out[x] += l.amplitude * (r[i] + (r[i + 1] - r[i]) * l.weight[x]);
+        const double a = l.row[i];
+        const double b = l.row[i + 1] - a;
+        for (; x < g_.width && l.column[x] == i; ++x) out[x] += l.amplitude * (a + b * l.weight[x]);
       }
     }
     // fade towards the lowest value near the start square
+    if (!clear_start) return;
     const double dy = std::max({kStartLoM - g_.center_y(y), 0.0, g_.center_y(y) - kStartHiM});
     if (dy >= kStartBlendM) return;
     const int x_end = std::min(g_.width, g_.cell_x(kStartHiM + kStartBlendM) + 1);
@@ -370,29 +368,59 @@ void remove_specks(std::vector<std::uint8_t>& v, const GridGeometry& g, std::int
 }
 
 // per row, the distance along the row from each cell to the nearest cell for
-// which hit(value) holds (0 on such a cell), capped at 255; the grid's left
-// and right edges count as hits when edge_hits
+// which hit(value) holds (0 on such a cell), capped at kDistanceCap; the
+// grid's left and right edges count as hits when edge_hits
+constexpr int kDistanceCap = 127;
 template <class Hit>
 void row_distances(const std::uint8_t* src, std::uint8_t* dst, int w, bool edge_hits, Hit hit) {
-  int run = edge_hits ? 0 : 255;
+  int run = edge_hits ? 0 : kDistanceCap;
   for (int x = 0; x < w; ++x) {
-    run = hit(src[x]) ? 0 : std::min(run + 1, 255);
+    run = hit(src[x]) ? 0 : std::min(run + 1, kDistanceCap);
     dst[x] = static_cast<std::uint8_t>(run);
   }
-  run = edge_hits ? 0 : 255;
+  run = edge_hits ? 0 : kDistanceCap;
   for (int x = w - 1; x >= 0; --x) {
-    run = hit(src[x]) ? 0 : std::min(run + 1, 255);
+    run = hit(src[x]) ? 0 : std::min(run + 1, kDistanceCap);
     dst[x] = static_cast<std::uint8_t>(std::min<int>(dst[x], run));
   }
 }
 
-// centre values used while joining the disc-centre components
-enum Centre : std::uint8_t {
-  no_centre = 0,  // the disc does not fit here
-  unvisited = 1,  // a centre not yet looked at
-  reached = 2,    // joined to the start
-  current = 3,    // the component being joined now
-  deferred = 4,   // could not be joined on this pass
+// out[x] = 1 where dist[x] > limit on every row listed, else 0. Distances
+// are at most 127, so eight cells go through one 64-bit word: byte
+// d + (127 - limit) has its top bit set exactly when d > limit, and no byte
+// carries into the next.
+void all_rows_beyond(const std::vector<const std::uint8_t*>& rows,
+                     const std::vector<std::uint8_t>& limits, int w, std::uint8_t* out) {
+  constexpr std::uint64_t ones = 0x0101010101010101ULL;
+  constexpr std::uint64_t tops = 0x8080808080808080ULL;
+  int x = 0;
+  for (; x + 8 <= w; x += 8) {
+    std::uint64_t acc = tops;
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      std::uint64_t d;
+      std::memcpy(&d, rows[r] + x, sizeof d);
+      acc &= d + (kDistanceCap - limits[r]) * ones;
+    }
+    const std::uint64_t bits = acc >> 7;
+    std::memcpy(out + x, &bits, sizeof bits);
+  }
+  // the last few cells one at a time
+  for (; x < w; ++x) {
+    bool beyond = true;
+    for (std::size_t r = 0; r < rows.size(); ++r) beyond = beyond && rows[r][x] > limits[r];
+    out[x] = beyond ? 1 : 0;
+  }
+}
+
+// cell values while the disc sweeps the cave: free and rock as in the grid,
+// and the states of a disc centre (always a free cell)
+enum Sweep : std::uint8_t {
+  free_cell = 0,
+  rock = 1,
+  unvisited = 2,  // a disc centre not yet looked at
+  reached = 3,    // a centre joined to the start
+  current = 4,    // a centre in the component being joined now
+  deferred = 5,   // a centre that could not be joined on this pass
 };
 
 // joins every sizeable component of disc centres to the reached ones by the
@@ -401,9 +429,9 @@ enum Centre : std::uint8_t {
 // one disc wide through the narrow gap (or thin rock) that cut it off.
 // Dial's bucket queue keeps each search linear in the cells it touches;
 // scratch (all zero on entry and exit) holds the settled parent directions.
-void join_centre_components(std::vector<std::uint8_t>& centre, const std::vector<std::uint8_t>& rock,
-                            std::vector<std::uint8_t>& scratch, const GridGeometry& g, int margin,
-                            std::int64_t min_component, int rock_cost, int budget) {
+void join_centre_components(std::vector<std::uint8_t>& v, std::vector<std::uint8_t>& scratch,
+                            const GridGeometry& g, int margin, std::int64_t min_component,
+                            int rock_cost, int budget) {
   const int w = g.width;
   const std::int32_t step[4] = {1, -1, w, -w};
   // scratch: 0 unsettled, 1 + k came from step k, 5 a source
@@ -428,20 +456,20 @@ void join_centre_components(std::vector<std::uint8_t>& centre, const std::vector
         if (scratch[c] != 0) continue;
         scratch[c] = from;
         settled.push_back(c);
-        if (centre[c] == reached) {
+        if (v[c] == reached) {
           // walk back to the component, making the path reached centres
           std::int32_t p = c;
           while (scratch[p] != source) {
             p -= step[scratch[p] - 1];
-            if (centre[p] != current) centre[p] = reached;
+            if (v[p] != current) v[p] = reached;
           }
           found = true;
           break;
         }
         for (int d = 0; d < 4; ++d) {
           const std::int32_t n = c + step[d];
-          if (!usable(n) || scratch[n] != 0 || centre[n] == current) continue;
-          const int next = cost + (rock[n] != 0 ? rock_cost : 1);
+          if (!usable(n) || scratch[n] != 0 || v[n] == current) continue;
+          const int next = cost + (v[n] == rock ? rock_cost : 1);
           if (next <= budget) buckets[next].emplace_back(n, static_cast<std::uint8_t>(1 + d));
         }
       }
@@ -453,31 +481,31 @@ void join_centre_components(std::vector<std::uint8_t>& centre, const std::vector
   };
 
   // a component may only reach the start through one joined after it, so
-  // retry the deferred ones while any pass still joins something
+  // retry the deferred ones while a pass still joins something
   std::vector<std::int32_t> sources;
   for (bool progress = true; progress;) {
     progress = false;
     bool any_deferred = false;
-    for (std::int32_t c = 0; c < static_cast<std::int32_t>(centre.size()); ++c) {
-      if (centre[c] != unvisited) continue;
-      // the component's cells next to a non-centre cell start the search
+    for (std::int32_t c = 0; c < static_cast<std::int32_t>(v.size()); ++c) {
+      if (v[c] != unvisited) continue;
+      // the component's cells beside a non-centre cell start the search
       sources.clear();
-      const std::int64_t size = flood_fill(centre, g, c, unvisited, current, [&](std::int32_t cell) {
+      const std::int64_t size = flood_fill(v, g, c, unvisited, current, [&](std::int32_t cell) {
         for (const std::int32_t s : step) {
-          if (centre[cell + s] == no_centre) {
+          if (v[cell + s] <= rock) {
             sources.push_back(cell);
             break;
           }
         }
       });
       const bool joined = size >= min_component && join(sources);
-      flood_fill(centre, g, c, current, joined ? reached : deferred, [](std::int32_t) {});
+      flood_fill(v, g, c, current, joined ? reached : deferred, [](std::int32_t) {});
       progress = progress || joined;
       any_deferred = any_deferred || !joined;
     }
     if (!progress || !any_deferred) break;
-    for (std::uint8_t& v : centre) {
-      if (v == deferred) v = unvisited;
+    for (std::uint8_t& c : v) {
+      if (c == deferred) c = unvisited;
     }
   }
 }
@@ -488,7 +516,8 @@ void join_centre_components(std::vector<std::uint8_t>& centre, const std::vector
 // sizeable regions: every free cell ends up on a path at least one disc wide
 // from the start, and cracks and small pockets too narrow for it become rock.
 // The disc is the cells with dx^2 + dy^2 <= r^2; erosion and dilation both
-// work on per-row distances, so a cell costs one compare per disc row.
+// work on per-row distances, so a cell costs one compare per disc row, and
+// the sweep states live in the grid's own cells to save memory.
 void keep_disc_reachable(OccupancyGrid& grid, std::int32_t seed, double radius_cells,
                          int boundary_cells) {
   const GridGeometry& g = grid.geometry();
@@ -502,48 +531,52 @@ void keep_disc_reachable(OccupancyGrid& grid, std::int32_t seed, double radius_c
     half[dy] = static_cast<std::uint8_t>(
         std::floor(std::sqrt(radius_cells * radius_cells - dy * dy) + 1e-9));
   }
-  std::vector<std::uint8_t>& cells = grid.cells();
-  std::vector<std::uint8_t> dist(cells.size());
-  std::vector<std::uint8_t> centre(cells.size(), no_centre);
+  std::vector<std::uint8_t>& v = grid.cells();
+  std::vector<std::uint8_t> dist(v.size());
+  std::vector<std::uint8_t> hit(static_cast<std::size_t>(w));
+  std::vector<const std::uint8_t*> rows;
+  std::vector<std::uint8_t> limits;
+  auto row_of = [w](std::vector<std::uint8_t>& a, int y) { return &a[static_cast<std::size_t>(y) * w]; };
+  // the rows of `dist` the disc centred on row y spans, with their limits
+  auto disc_rows = [&](int y) {
+    rows.clear();
+    limits.clear();
+    for (int dy = std::max(-rmax, -y); dy <= rmax && y + dy < h; ++dy) {
+      rows.push_back(row_of(dist, y + dy));
+      limits.push_back(half[std::abs(dy)]);
+    }
+  };
 
   // erosion: a cell can hold the disc when on every disc row the nearest wall
-  // lies beyond the disc's half-width there
+  // lies beyond the disc's half-width there (rows off the grid are wall)
   for (int y = 0; y < h; ++y) {
-    row_distances(&cells[static_cast<std::size_t>(y) * w], &dist[static_cast<std::size_t>(y) * w],
-                  w, true, [](std::uint8_t c) { return c != 0; });
+    row_distances(row_of(v, y), row_of(dist, y), w, true, [](std::uint8_t c) { return c != 0; });
   }
   for (int y = rmax; y + rmax < h; ++y) {
-    std::uint8_t* out = &centre[static_cast<std::size_t>(y) * w];
-    std::fill(out, out + w, unvisited);
-    for (int dy = -rmax; dy <= rmax; ++dy) {
-      const std::uint8_t* d = &dist[static_cast<std::size_t>(y + dy) * w];
-      const std::uint8_t lim = half[std::abs(dy)];
-      for (int x = 0; x < w; ++x) out[x] &= static_cast<std::uint8_t>(d[x] > lim);
+    disc_rows(y);
+    all_rows_beyond(rows, limits, w, hit.data());
+    std::uint8_t* out = row_of(v, y);
+    for (int x = 0; x < w; ++x) {
+      if (hit[x] != 0) out[x] = unvisited;
     }
   }
 
   // the disc centres reachable from the seed, then every sizeable region
   // joined to them (tunnels stay a disc clear of the boundary wall)
-  flood_fill(centre, g, seed, unvisited, reached, [](std::int32_t) {});
+  flood_fill(v, g, seed, unvisited, reached, [](std::int32_t) {});
   std::fill(dist.begin(), dist.end(), 0);
-  join_centre_components(centre, cells, dist, g, boundary_cells + rmax + 1,
+  join_centre_components(v, dist, g, boundary_cells + rmax + 1,
                          static_cast<std::int64_t>(std::ceil(kMinPocketM2 / (res * res))),
                          kTunnelRockCost, cells_for(kTunnelBudgetM, res));
 
-  // dilation: a cell is free when some reached centre's disc covers it
+  // dilation: a cell is rock unless some reached centre's disc covers it,
+  // that is unless on some disc row a reached centre lies within the limit
   for (int y = 0; y < h; ++y) {
-    row_distances(&centre[static_cast<std::size_t>(y) * w], &dist[static_cast<std::size_t>(y) * w],
-                  w, false, [](std::uint8_t c) { return c == reached; });
+    row_distances(row_of(v, y), row_of(dist, y), w, false, [](std::uint8_t c) { return c == reached; });
   }
   for (int y = 0; y < h; ++y) {
-    std::uint8_t* out = &cells[static_cast<std::size_t>(y) * w];
-    std::fill(out, out + w, 0);  // 0 here means "not covered"
-    for (int dy = std::max(-rmax, -y); dy <= rmax && y + dy < h; ++dy) {
-      const std::uint8_t* d = &dist[static_cast<std::size_t>(y + dy) * w];
-      const std::uint8_t lim = half[std::abs(dy)];
-      for (int x = 0; x < w; ++x) out[x] |= static_cast<std::uint8_t>(d[x] <= lim);
-    }
-    for (int x = 0; x < w; ++x) out[x] ^= 1;  // covered -> free (0), else wall (1)
+    disc_rows(y);
+    all_rows_beyond(rows, limits, w, row_of(v, y));
   }
 }
 
@@ -559,12 +592,13 @@ OccupancyGrid generate_caves(const GridGeometry& geometry, std::uint64_t seed) {
   CaveField field(g, rng);
   std::vector<double> row(static_cast<std::size_t>(g.width));
 
-  // pick the threshold as a quantile of the field over the interior, sampled
+  // pick the threshold as a quantile of the natural field (without the start
+  // clearing, which would skew it on small maps) over the interior, sampled
   // on a sparse sub-lattice of about a million cells on big maps
   const int stride = std::max<int>(1, static_cast<int>(std::ceil(std::sqrt(g.cell_count() / 1.0e6))));
   std::vector<double> samples;
   for (int y = t; y < g.height - t; y += stride) {
-    field.row(y, row.data());
+    field.row(y, row.data(), false);
     for (int x = t; x < g.width - t; x += stride) samples.push_back(row[x]);
   }
   double threshold = 0.0;
@@ -577,7 +611,7 @@ OccupancyGrid generate_caves(const GridGeometry& geometry, std::uint64_t seed) {
 
   // rock wherever the field rises above the threshold
   for (int y = 0; y < g.height; ++y) {
-    field.row(y, row.data());
+    field.row(y, row.data(), true);
     std::uint8_t* out = &grid.cells()[static_cast<std::size_t>(y) * g.width];
     for (int x = 0; x < g.width; ++x) out[x] = row[x] > threshold ? 1 : 0;
   }
@@ -595,11 +629,15 @@ OccupancyGrid generate_caves(const GridGeometry& geometry, std::uint64_t seed) {
   // disc can reach from the start through passages at least kMinPassageM wide
   const auto min_rock = static_cast<std::int64_t>(std::ceil(kMinRockAreaM2 / (res * res)));
   remove_specks(grid.cells(), g, min_rock);
-  keep_disc_reachable(grid, start, std::min(250.0, 0.5 * kMinPassageM / res), t);
-  draw_boundary(grid, t);
+  keep_disc_reachable(grid, start, std::min(120.0, 0.5 * kMinPassageM / res), t);
   // the disc rounds the corners of the start square; give them back
   fill_box(grid, s0, s0, s1x, s1y, false);
-  fill_unreachable(grid, start);
+  // the sweep can strand single rock cells where the edges of two discs meet
+  remove_specks(grid.cells(), g, min_rock);
+  // the free space is now one 4-connected region holding the start: the
+  // reached centres are 4-connected, each disc is connected and holds its
+  // centre, the start square holds the seed, and a removed speck was wholly
+  // surrounded by free cells; no disc reaches into the boundary wall
   return grid;
 }
 

@@ -1,0 +1,78 @@
+#include "agents/controllers.h"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <numbers>
+
+using namespace swarmex;
+using namespace swarmex::agents;
+
+TEST_CASE("the motion law maps the force direction to (v, w)", "[controllers]") {
+  const MotionParams m;
+  const Command none = motion_law(Eigen::Vector2d::Zero(), 0.3, m);
+  CHECK(none.v == Approx(0.15));
+  CHECK(none.w == 0.0);
+  const Command ahead = motion_law({2.0, 0.0}, 0.0, m);
+  CHECK(ahead.v == Approx(0.25));
+  CHECK(ahead.w == Approx(0.0).margin(1e-15));
+  const Command behind = motion_law({-5.0, 0.0}, 0.0, m);
+  CHECK(behind.v == Approx(0.05));  // slows, never reverses
+  const Command left = motion_law({0.0, 1.0}, 0.0, m);
+  CHECK(left.v == Approx(0.15));
+  CHECK(left.w == Approx(0.5 * std::numbers::pi));
+  // the robot frame follows the heading: facing +y, a force along +x is to the right
+  const Command right = motion_law({1.0, 0.0}, std::numbers::pi / 2, m);
+  CHECK(right.w == Approx(-0.5 * std::numbers::pi));
+  CHECK(right.v == Approx(0.15));
+}
+
+TEST_CASE("inverse-square forces: magnitude Q/d^2, clamped at the body radius", "[controllers]") {
+  Eigen::Vector2d f = Eigen::Vector2d::Zero();
+  add_inverse_square(0, 0, 2, 0, 1.0, 0.06, f);  // repelled from (2, 0)
+  CHECK(f.x() == Approx(-0.25));
+  CHECK(f.y() == Approx(0.0).margin(1e-15));
+  f.setZero();
+  add_inverse_square(0, 0, 0, 0.01, 1.0, 0.06, f);  // closer than the radius
+  CHECK(f.norm() == Approx(1.0 / (0.06 * 0.06)));
+  f.setZero();
+  add_inverse_square(0, 0, 0, 1, -3.0, 0.06, f);  // attraction
+  CHECK(f.y() == Approx(3.0));
+}
+
+TEST_CASE("walls repel, robots repel, frontiers attract", "[controllers]") {
+  const BeamFan fan(3, -0.5, 0.5, 2.0);  // bearings -0.5, 0, 0.5
+  const double range[3] = {2.0, 0.5, 2.0};
+  const std::uint8_t hit[3] = {kHitNone, kHitWall, kHitNone};
+  ControlInput in;
+  in.pose = {1, 1, 0};
+  in.fan = &fan;
+  in.range_m = range;
+  in.hit = hit;
+  ForceParams p;
+  const Eigen::Vector2d w = wall_force(in, p);
+  CHECK(w.x() == Approx(-4.0));  // 1 / 0.5^2, pointing back
+  const double nx[1] = {1.0}, ny[1] = {2.0};
+  in.neighbour_x = nx;
+  in.neighbour_y = ny;
+  in.neighbours = 1;
+  CHECK(robot_force(in, p).y() == Approx(-1.0));
+  LocalMap map(GridGeometry{100, 100, 0.02});
+  const CellUpdate u{map.geometry().index(80, 50), kFrontier};  // at (1.61, 1.01)
+  map.apply(&u, 1, nullptr);
+  in.map = &map;
+  const Eigen::Vector2d fr = frontier_force(in, p);
+  CHECK(fr.x() > 0.0);
+  CHECK(fr.norm() == Approx(1.0 / (0.61 * 0.61 + 0.01 * 0.01)).epsilon(1e-9));
+  // vf-frontier turns towards a frontier on its left; vf ignores it
+  const CellUpdate left{map.geometry().index(50, 95), kFrontier};
+  LocalMap m2(GridGeometry{100, 100, 0.02});
+  m2.apply(&left, 1, nullptr);
+  in.map = &m2;
+  in.neighbours = 0;
+  const double open[3] = {2.0, 2.0, 2.0};
+  const std::uint8_t none[3] = {kHitNone, kHitNone, kHitNone};
+  in.range_m = open;
+  in.hit = none;
+  CHECK(FrontierForces(p, MotionParams{}).control(in).w > 0.0);
+  CHECK(VirtualForces(p, MotionParams{}).control(in).w == 0.0);
+}

@@ -1,0 +1,130 @@
+#include "agents/local_map.h"
+
+#include <catch2/catch.hpp>
+#include <random>
+
+using namespace swarmex;
+
+namespace {
+
+const GridGeometry kGeo{100, 60, 0.02};
+
+// one beam straight along +x from (0.51, 0.61)
+struct OneBeam {
+  BeamFan fan{1, 0.0, 1.0, 1.0};
+  Pose pose{0.51, 0.61, 0.0};
+
+  void scan(LocalMap& map, double range, std::uint8_t hit) const {
+    std::vector<CellUpdate> ups;
+    map.observe(fan, pose, &range, &hit, ups);
+    map.apply(ups.data(), ups.size(), nullptr);
+  }
+};
+
+std::uint8_t cell(const LocalMap& m, int ix, int iy) { return m.at(m.geometry().index(ix, iy)); }
+
+LocalMap random_map(std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  LocalMap m(kGeo);
+  std::vector<CellUpdate> ups;
+  for (int k = 0; k < 2000; ++k) {
+    ups.push_back({static_cast<std::int32_t>(rng() % kGeo.cell_count()),
+                   static_cast<std::uint8_t>(1 + rng() % 3)});
+  }
+  m.apply(ups.data(), ups.size(), nullptr);
+  return m;
+}
+
+LocalMap join(const LocalMap& a, const LocalMap& b) {
+  LocalMap out = a;
+  std::vector<CellUpdate> ups;
+  for (int t = 0; t < out.tile_count(); ++t) out.collect_join(b, t, ups);
+  out.apply(ups.data(), ups.size(), nullptr);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("a max-range beam frees its path and marks a frontier at its end", "[local_map]") {
+  LocalMap m(kGeo);
+  OneBeam b;
+  b.scan(m, 1.0, kHitNone);
+  // robot cell 25, end point x = 1.51 in cell 75
+  for (int ix = 25; ix < 75; ++ix) CHECK(cell(m, ix, 30) == kFree);
+  CHECK(cell(m, 75, 30) == kFrontier);
+  CHECK(cell(m, 76, 30) == kUnknown);
+  CHECK(cell(m, 25, 31) == kUnknown);
+  CHECK(m.frontier_count() == 1);
+  // a longer beam later passes through the frontier and erases it
+  b.scan(m, 1.2, kHitNone);
+  CHECK(cell(m, 75, 30) == kFree);
+  CHECK(cell(m, 85, 30) == kFrontier);
+  CHECK(m.frontier_count() == 1);
+}
+
+TEST_CASE("a wall hit marks its end cell WALL; a robot hit leaves it", "[local_map]") {
+  LocalMap m(kGeo);
+  OneBeam b;
+  b.scan(m, 0.49, kHitWall);  // end point x = 1.00: the face of cell 50
+  CHECK(cell(m, 49, 30) == kFree);
+  CHECK(cell(m, 50, 30) == kWall);
+  LocalMap r(kGeo);
+  b.scan(r, 0.3, kHitRobot);  // end point x = 0.81, cell 40
+  CHECK(cell(r, 39, 30) == kFree);
+  CHECK(cell(r, 40, 30) == kUnknown);
+  CHECK(r.frontier_count() == 0);
+}
+
+TEST_CASE("frontier marks only where the end cell was UNKNOWN", "[local_map]") {
+  LocalMap m(kGeo);
+  OneBeam b;
+  b.scan(m, 1.2, kHitNone);
+  b.scan(m, 1.0, kHitNone);  // end cell 75 is already FREE
+  CHECK(cell(m, 75, 30) == kFree);
+  b.scan(m, 1.6, kHitWall);  // WALL at 105? beyond the grid: nothing out there
+  CHECK(cell(m, 99, 30) == kFree);
+  std::uint8_t dropped = kHitDropped;
+  double r = 1.9;
+  std::vector<CellUpdate> ups;
+  LocalMap fresh(kGeo);
+  fresh.observe(b.fan, b.pose, &r, &dropped, ups);
+  CHECK(ups.empty());
+}
+
+TEST_CASE("the join is commutative, associative and idempotent", "[local_map][join]") {
+  const LocalMap a = random_map(1), b = random_map(2), c = random_map(3);
+  CHECK(join(a, b).cells() == join(b, a).cells());
+  CHECK(join(join(a, b), c).cells() == join(a, join(b, c)).cells());
+  CHECK(join(a, a).cells() == a.cells());
+  // and it is the cell-wise maximum on UNKNOWN < FRONTIER < FREE < WALL
+  const LocalMap ab = join(a, b);
+  for (std::size_t k = 0; k < ab.cells().size(); ++k) {
+    REQUIRE(ab.cells()[k] == std::max(a.cells()[k], b.cells()[k]));
+  }
+}
+
+TEST_CASE("a FRONTIER the sender knows as explored is deleted at the receiver", "[local_map][join]") {
+  LocalMap rx(kGeo), tx(kGeo);
+  const std::int32_t c = kGeo.index(10, 10);
+  const CellUpdate f{c, kFrontier}, e{c, kFree};
+  rx.apply(&f, 1, nullptr);
+  tx.apply(&e, 1, nullptr);
+  const LocalMap out = join(rx, tx);
+  CHECK(out.at(c) == kFree);
+  CHECK(out.frontier_count() == 0);
+  int seen = 0;
+  out.for_each_frontier([&](double, double) { ++seen; });
+  CHECK(seen == 0);
+}
+
+TEST_CASE("apply reports exactly the cells that rose", "[local_map]") {
+  LocalMap m(kGeo);
+  const CellUpdate ups[] = {{5, kFree}, {5, kFrontier}, {6, kWall}, {7, kUnknown}};
+  std::vector<CellChange> ch;
+  m.apply(ups, 4, &ch);
+  REQUIRE(ch.size() == 2);
+  CHECK(ch[0].cell == 5);
+  CHECK(ch[0].after == kFree);
+  CHECK(ch[1].cell == 6);
+  CHECK(m.known_tiles() == 1);
+}

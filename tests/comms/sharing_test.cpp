@@ -1,0 +1,50 @@
+#include "comms/sharing.h"
+
+#include <catch2/catch.hpp>
+#include <random>
+
+using namespace swarmex;
+
+TEST_CASE("delta sharing equals the dense full-map join on random histories", "[sharing]") {
+  const GridGeometry geo{90, 70, 0.02};
+  const int robots = 5;
+  std::mt19937 rng(42);
+  std::vector<LocalMap> maps(robots, LocalMap(geo));
+  std::vector<std::vector<std::uint8_t>> dense(robots, std::vector<std::uint8_t>(geo.cell_count(), 0));
+  comms::RangeSharing sharing(robots);
+  std::vector<comms::ShareStats> stats(robots);
+  for (int step = 0; step < 300; ++step) {
+    // a few robots observe: random clusters of cells rise
+    for (int i = 0; i < robots; ++i) {
+      if (rng() % 3 != 0) continue;
+      std::vector<CellUpdate> ups;
+      const int cx = rng() % geo.width, cy = rng() % geo.height;
+      for (int k = 0; k < 30; ++k) {
+        const int x = std::clamp(cx + static_cast<int>(rng() % 9) - 4, 0, geo.width - 1);
+        const int y = std::clamp(cy + static_cast<int>(rng() % 9) - 4, 0, geo.height - 1);
+        ups.push_back({geo.index(x, y), static_cast<std::uint8_t>(1 + rng() % 3)});
+      }
+      maps[i].apply(ups.data(), ups.size(), nullptr);
+      for (const auto& u : ups) dense[i][u.cell] = std::max(dense[i][u.cell], u.value);
+    }
+    // synchronous exchange: receivers collect from what neighbours knew before
+    std::vector<std::vector<CellUpdate>> inbox(robots);
+    std::vector<std::vector<std::uint8_t>> before = dense;
+    for (int i = 0; i < robots; ++i) {
+      std::vector<int> nb;
+      for (int j = 0; j < robots; ++j) {
+        if (j != i && rng() % 2 == 0) nb.push_back(j);
+      }
+      sharing.collect(i, maps, nb.data(), static_cast<int>(nb.size()), inbox[i], stats[i]);
+      for (int j : nb) {
+        for (std::size_t c = 0; c < dense[i].size(); ++c) dense[i][c] = std::max(dense[i][c], before[j][c]);
+      }
+    }
+    for (int i = 0; i < robots; ++i) maps[i].apply(inbox[i].data(), inbox[i].size(), nullptr);
+    for (int i = 0; i < robots; ++i) REQUIRE(maps[i].cells() == dense[i]);
+  }
+  for (const auto& s : stats) {
+    CHECK(s.messages > 0);
+    CHECK(s.bytes >= s.messages * comms::kHeaderBytes);
+  }
+}

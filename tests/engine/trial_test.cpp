@@ -1,0 +1,118 @@
+#include "engine/trial.h"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <numbers>
+
+using namespace swarmex;
+
+namespace {
+
+World world_of(const std::vector<std::string>& sets) {
+  return prepare_world(parse_scenario("", "test", sets));
+}
+
+// a square enclosure of `inner` metres of free space inside 0.1 m walls
+OccupancyGrid enclosure(double world_m, double inner_m) {
+  const int n = static_cast<int>(std::lround(world_m / 0.02));
+  OccupancyGrid g(GridGeometry{n, n, 0.02});
+  const double lo = (world_m - inner_m) / 2, hi = lo + inner_m;
+  for (int iy = 0; iy < n; ++iy) {
+    for (int ix = 0; ix < n; ++ix) {
+      const double x = (ix + 0.5) * 0.02, y = (iy + 0.5) * 0.02;
+      g.set_wall(ix, iy, x < lo || x > hi || y < lo || y > hi);
+    }
+  }
+  return g;
+}
+
+}  // namespace
+
+TEST_CASE("coverage statistics: thresholds and the 40 s exploration rate", "[trial][metrics]") {
+  std::vector<double> c;
+  for (int k = 0; k <= 2000; ++k) c.push_back(std::min(1.0, 0.01 * k * 0.05));  // 1 pp/s
+  TrialSummary s;
+  summarise_coverage(c, 0.05, s);
+  CHECK(s.rate40 == Approx(1.0).epsilon(1e-9));
+  CHECK(s.t50_s == Approx(50.0));
+  CHECK(s.t90_s == Approx(90.0));
+  CHECK(s.t99_s == Approx(99.0));
+  CHECK(s.final_coverage == 1.0);
+  std::vector<double> flat(100, 0.2);
+  summarise_coverage(flat, 0.05, s);
+  CHECK(std::isnan(s.t50_s));
+  CHECK(s.rate40 == Approx(0.0).margin(1e-12));
+}
+
+TEST_CASE("a trial stops when the map is explored, with its reason", "[trial][stop]") {
+  const World w = world_of({"map=square", "world_size_m=3", "robots=2",
+                            "stop.explored_fraction=0.9"});
+  const TrialResult r = run_trial(w, 1);
+  CHECK(r.summary.stop_reason == StopReason::explored);
+  CHECK(r.summary.final_coverage >= 0.9);
+  CHECK(r.summary.stop_time_s < 600.0);
+  CHECK(r.summary.t90_s == Approx(r.summary.stop_time_s));
+  // coverage only rises and never passes 100%
+  for (std::size_t k = 1; k < r.coverage.size(); ++k) REQUIRE(r.coverage[k] >= r.coverage[k - 1]);
+  CHECK(r.coverage.back() <= 1.0);
+}
+
+TEST_CASE("a trial stops when every robot has settled", "[trial][stop]") {
+  Spec spec = parse_scenario("", "test",
+                             {"world_size_m=1", "robots=1", "start.x_m=0.5", "start.y_m=0.5",
+                              "start.jitter_m=0", "stop.when_explored=false"});
+  const World w = prepare_world(spec, enclosure(1.0, 0.4), "box");
+  const TrialResult r = run_trial(w, 3);
+  CHECK(r.summary.stop_reason == StopReason::settled);
+  CHECK(r.summary.stop_time_s == Approx(20.0));
+  CHECK(r.summary.settle_time_s == Approx(20.0));
+}
+
+TEST_CASE("a trial stops at its time limit", "[trial][stop]") {
+  const World w = world_of({"time_limit_s=5", "stop.when_explored=false", "stop.when_settled=false"});
+  const TrialResult r = run_trial(w, 1);
+  CHECK(r.summary.stop_reason == StopReason::time_limit);
+  CHECK(r.summary.stop_time_s == Approx(5.0));
+  CHECK(r.coverage.size() == 101);
+  CHECK(std::isnan(r.summary.settle_time_s));
+  // each robot took a control step every 0.1 to 0.3 s
+  CHECK(r.summary.control_steps >= 10 * 17);
+  CHECK(r.summary.control_steps <= 10 * 51);
+}
+
+TEST_CASE("a robot that cannot turn stalls at the wall and the bumper counts once",
+          "[trial][collisions]") {
+  Spec spec = parse_scenario("", "test",
+                             {"map=square", "world_size_m=3", "robots=1", "robot.k_rot=0",
+                              "start.heading_deg=0", "start.jitter_deg=0", "start.x_m=1.5",
+                              "start.y_m=1.5", "stop.when_explored=false", "stop.when_settled=false",
+                              "time_limit_s=60"});
+  const World w = prepare_world(spec);
+  const TrialResult r = run_trial(w, 1);
+  CHECK(r.summary.collisions == 1);
+  CHECK(r.summary.stalled_ticks > 100);
+  const Pose p = r.final_poses[0];
+  // stopped short of the 0.1 m boundary wall at x = 2.9
+  CHECK(p.x <= 2.9 - 0.06);
+  CHECK(p.x > 2.9 - 0.06 - 0.0126);
+}
+
+TEST_CASE("different seeds give different trials; the same seed the same", "[trial]") {
+  const World w = world_of({"time_limit_s=20", "robots=3"});
+  const TrialResult a = run_trial(w, 1), b = run_trial(w, 1), c = run_trial(w, 2);
+  CHECK(a.summary.digest == b.summary.digest);
+  CHECK(a.coverage == b.coverage);
+  CHECK(a.summary.digest != c.summary.digest);
+}
+
+TEST_CASE("range sharing counts messages and bytes; global sharing one map", "[trial][sharing]") {
+  const World none = world_of({"time_limit_s=20", "stop.when_settled=false"});
+  const World range = world_of({"time_limit_s=20", "sharing.mode=range", "sharing.range_m=3"});
+  const World global = world_of({"time_limit_s=20", "sharing.mode=global"});
+  const TrialResult rn = run_trial(none, 1), rr = run_trial(range, 1), rg = run_trial(global, 1);
+  CHECK(rn.summary.messages == 0);
+  CHECK(rr.summary.messages > 0);
+  CHECK(rr.summary.bytes > rr.summary.messages * 8);
+  CHECK(rg.summary.messages == rg.summary.control_steps);
+  CHECK(rn.summary.digest != rr.summary.digest);
+}

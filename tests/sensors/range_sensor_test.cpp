@@ -1,0 +1,124 @@
+#include "sensors/range_sensor.h"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <numbers>
+
+using namespace swarmex;
+using namespace swarmex::sensors;
+
+namespace {
+
+// a 4 m x 4 m box with walls 0.1 m thick
+OccupancyGrid box() {
+  OccupancyGrid g(GridGeometry{200, 200, 0.02});
+  for (int i = 0; i < 200; ++i) {
+    for (int t = 0; t < 5; ++t) {
+      g.set_wall(i, t, true);
+      g.set_wall(i, 199 - t, true);
+      g.set_wall(t, i, true);
+      g.set_wall(199 - t, i, true);
+    }
+  }
+  return g;
+}
+
+struct Scan {
+  std::vector<double> range = std::vector<double>(35);
+  std::vector<std::uint8_t> hit = std::vector<std::uint8_t>(35);
+};
+
+RangeSensorModel model() {
+  const double deg = std::numbers::pi / 180;
+  return {BeamFan(35, -170 * deg, 10 * deg, 2.0), 0.06, 0.0, 0.0};
+}
+
+}  // namespace
+
+TEST_CASE("each beam returns the analytic distance to the box walls", "[sensor]") {
+  const OccupancyGrid g = box();
+  const RangeSensorModel m = model();
+  const Pose pose{0.75, 1.03, 0.4};
+  Scan s;
+  std::vector<int> scratch;
+  const RandomStream r(1, 0, Purpose::range_noise);
+  scan(m, g, RobotBodies{}, 0, pose, r, r, 0, s.range.data(), s.hit.data(), scratch);
+  for (int k = 0; k < 35; ++k) {
+    const double a = pose.theta + (-170 + 10 * k) * std::numbers::pi / 180;
+    const double c = std::cos(a), sn = std::sin(a);
+    // inner faces at 0.1 and 3.9
+    double t = 1e9;
+    if (c > 0) t = std::min(t, (3.9 - pose.x) / c);
+    if (c < 0) t = std::min(t, (0.1 - pose.x) / c);
+    if (sn > 0) t = std::min(t, (3.9 - pose.y) / sn);
+    if (sn < 0) t = std::min(t, (0.1 - pose.y) / sn);
+    INFO("beam " << k);
+    if (t <= 2.0) {
+      CHECK(s.hit[k] == kHitWall);
+      CHECK(s.range[k] == Approx(t).epsilon(1e-9));
+    } else {
+      CHECK(s.hit[k] == kHitNone);
+      CHECK(s.range[k] == 2.0);
+    }
+  }
+}
+
+TEST_CASE("a beam meets another robot's body at the exact ray-circle distance", "[sensor]") {
+  const OccupancyGrid g = box();
+  const RangeSensorModel m = model();
+  const double x[2] = {1.0, 2.0}, y[2] = {2.0, 2.03};
+  SpatialIndex index;
+  index.build(x, y, 2, 2.5, 4, 4);
+  Scan s;
+  std::vector<int> scratch;
+  const RandomStream r(1, 0, Purpose::range_noise);
+  scan(m, g, RobotBodies{x, y, &index, 0.06}, 0, {1.0, 2.0, 0.0}, r, r, 0, s.range.data(),
+       s.hit.data(), scratch);
+  const int ahead = 17;  // bearing 0
+  CHECK(s.hit[ahead] == kHitRobot);
+  CHECK(s.range[ahead] == Approx(1.0 - std::sqrt(0.06 * 0.06 - 0.03 * 0.03)).epsilon(1e-12));
+  CHECK(s.hit[ahead + 1] != kHitRobot);  // 10 degrees off passes it by
+}
+
+TEST_CASE("range noise and dropout are seeded, reproducible and of the set size", "[sensor]") {
+  const OccupancyGrid g = box();
+  RangeSensorModel m = model();
+  m.noise_sigma_m = 0.05;
+  m.dropout = 0.2;
+  std::vector<int> scratch;
+  auto run = [&](std::uint64_t seed, std::uint64_t tick) {
+    Scan s;
+    const RandomStream noise(seed, 3, Purpose::range_noise), drop(seed, 3, Purpose::beam_dropout);
+    scan(m, g, RobotBodies{}, 0, {0.5, 0.5, 0.0}, noise, drop, tick, s.range.data(), s.hit.data(), scratch);
+    return s;
+  };
+  CHECK(run(7, 3).range == run(7, 3).range);
+  CHECK(run(7, 3).range != run(8, 3).range);
+  int dropped = 0, total = 0;
+  double sum_err = 0, sum_sq = 0;
+  int returns = 0;
+  const Scan clean = [&] {
+    RangeSensorModel c = model();
+    Scan s;
+    const RandomStream r(1, 0, Purpose::range_noise);
+    scan(c, g, RobotBodies{}, 0, {0.5, 0.5, 0.0}, r, r, 0, s.range.data(), s.hit.data(), scratch);
+    return s;
+  }();
+  for (std::uint64_t tick = 0; tick < 400; ++tick) {
+    const Scan s = run(11, tick);
+    for (int k = 0; k < 35; ++k) {
+      ++total;
+      if (s.hit[k] == kHitDropped) {
+        ++dropped;
+      } else if (s.hit[k] == kHitWall && clean.range[k] < 1.5) {
+        const double e = s.range[k] - clean.range[k];
+        sum_err += e;
+        sum_sq += e * e;
+        ++returns;
+      }
+    }
+  }
+  CHECK(static_cast<double>(dropped) / total == Approx(0.2).margin(0.02));
+  CHECK(sum_err / returns == Approx(0.0).margin(0.005));
+  CHECK(std::sqrt(sum_sq / returns) == Approx(0.05).epsilon(0.1));
+}
