@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "engine/raycast.h"
 
 namespace swarmex {
 
@@ -14,27 +13,22 @@ LocalMap::LocalMap(const GridGeometry& geometry)
       tile_version_(static_cast<std::size_t>(tiles_x_) * tiles_y_, 0),
       tile_known_(static_cast<std::size_t>(tiles_x_) * tiles_y_, 0) {}
 
-void LocalMap::observe(const BeamFan& fan, const Pose& pose, const double* range_m,
-                       const std::uint8_t* hit, std::vector<CellUpdate>& out) const {
-  const double ch = std::cos(pose.theta);
-  const double sh = std::sin(pose.theta);
-  for (int k = 0; k < fan.size(); ++k) {
-    if (hit[k] == kHitDropped) continue;
-    double dx, dy;
-    fan.direction(ch, sh, k, dx, dy);
-    // every cell entered at t <= range except the last becomes FREE; the last
-    // one (holding the end point) is the end cell
-    std::int32_t prev = -1;
-    traverse_ray(geometry_, pose.x, pose.y, dx, dy, range_m[k], [&](std::int32_t cell, double) {
-      if (prev >= 0 && cells_[prev] < kFree) out.push_back({prev, kFree});
-      prev = cell;
-      return true;
-    });
-    if (prev < 0) continue;
-    if (hit[k] == kHitWall) {
-      if (cells_[prev] < kWall) out.push_back({prev, kWall});
-    } else if (hit[k] == kHitNone) {
-      if (cells_[prev] == kUnknown) out.push_back({prev, kFrontier});
+void LocalMap::observe(const Scan& scan, std::vector<CellUpdate>& out) const {
+  const int beams = static_cast<int>(scan.hit.size());
+  for (int k = 0; k < beams; ++k) {
+    const int first = scan.begin_of(k);
+    const int last = scan.end[k] - 1;
+    if (last < first) continue;  // dropped
+    for (int c = first; c < last; ++c) {
+      const std::int32_t cell = scan.cells[c];
+      if (cells_[cell] < kFree) out.push_back({cell, kFree});
+    }
+    const std::int32_t end_cell = scan.cells[last];
+    if (end_cell < 0) continue;  // the edge of the world
+    if (scan.hit[k] == kHitWall) {
+      if (cells_[end_cell] < kWall) out.push_back({end_cell, kWall});
+    } else if (scan.hit[k] == kHitNone) {
+      if (cells_[end_cell] == kUnknown) out.push_back({end_cell, kFrontier});
     }
   }
 }

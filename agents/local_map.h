@@ -43,8 +43,7 @@ class LocalMap {
   /// map: appends to `out` every cell the scan would raise. Beams: cells from
   /// the robot to the end point (exclusive) FREE; a wall hit's end cell WALL; a
   /// max-range end cell FRONTIER (if UNKNOWN). Dropped beams are skipped.
-  void observe(const BeamFan& fan, const Pose& pose, const double* range_m,
-               const std::uint8_t* hit, std::vector<CellUpdate>& out) const;
+  void observe(const Scan& scan, std::vector<CellUpdate>& out) const;
 
   /// Joins the updates into the map; appends what rose to `changes` if given.
   void apply(const CellUpdate* updates, std::size_t count, std::vector<CellChange>* changes);

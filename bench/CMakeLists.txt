@@ -1,1 +1,5 @@
-# placeholder
+# Benchmarks print numbers; they are never part of ctest.
+add_executable(trial_throughput trial_throughput.cpp)
+target_link_libraries(trial_throughput PRIVATE swarmex_engine)
+target_compile_definitions(trial_throughput PRIVATE SWARMEX_BIN="$<TARGET_FILE:swarmex>")
+add_dependencies(trial_throughput swarmex)

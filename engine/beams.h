@@ -36,4 +36,23 @@ struct BeamFan {
   }
 };
 
+/// One scan, as the sensor produced it: per beam its reading and, in order,
+/// the grid cells the beam entered up to its end point (the last one holds
+/// the end point; -1 where that lies outside the grid). Dropped beams have no
+/// cells. The local map reads the cells; it never retraces the rays.
+struct Scan {
+  std::vector<double> range_m;      // (beams) distance to the end point
+  std::vector<std::uint8_t> hit;    // (beams) BeamHit
+  std::vector<std::int32_t> cells;  // (cells of every beam) in beam order
+  std::vector<std::int32_t> end;    // (beams) one past each beam's last cell in `cells`
+
+  void reset(int beams) {
+    range_m.assign(beams, 0.0);
+    hit.assign(beams, kHitNone);
+    cells.clear();
+    end.assign(beams, 0);
+  }
+  [[nodiscard]] int begin_of(int k) const { return k == 0 ? 0 : end[k - 1]; }
+};
+
 }  // namespace swarmex

@@ -11,22 +11,15 @@
 namespace swarmex {
 namespace {
 
-struct ReferenceScan {
-  std::vector<double> range;
-  std::vector<std::uint8_t> hit;
-};
-
-ReferenceScan scan_alone(const sensors::RangeSensorModel& model, const OccupancyGrid& grid,
-                         const Pose& pose) {
-  ReferenceScan s{std::vector<double>(model.fan.size()),
-                  std::vector<std::uint8_t>(model.fan.size())};
+Scan scan_alone(const sensors::RangeSensorModel& model, const OccupancyGrid& grid,
+                const Pose& pose) {
+  Scan s;
   const RandomStream none(0, 0, Purpose::range_noise);
   sensors::RangeSensorModel clean = model;  // references are noise-free
   clean.noise_sigma_m = 0.0;
   clean.dropout = 0.0;
   std::vector<int> scratch;
-  sensors::scan(clean, grid, sensors::RobotBodies{}, 0, pose, none, none, 0, s.range.data(),
-                s.hit.data(), scratch);
+  sensors::scan(clean, grid, sensors::RobotBodies{}, 0, pose, none, none, 0, s, scratch);
   return s;
 }
 
@@ -52,11 +45,11 @@ Calibration calibrate(const Spec& spec) {
       for (int ix = margin + to_wall; ix < g.width; ++ix) grid.set_wall(ix, iy, true);
     }
     const Pose pose{margin * res, g.center_y(margin), 0.0};
-    const ReferenceScan s = scan_alone(model, grid, pose);
+    const Scan s = scan_alone(model, grid, pose);
     agents::ControlInput in;
     in.pose = pose;
     in.fan = &model.fan;
-    in.range_m = s.range.data();
+    in.range_m = s.range_m.data();
     in.hit = s.hit.data();
     const double f = agents::wall_force(in, unit).norm();
     cal.q_wall = f > 0.0 ? 1.0 / f : 1.0;
@@ -68,10 +61,10 @@ Calibration calibrate(const Spec& spec) {
     GridGeometry g{2 * margin + 1, 2 * margin + 1, res};
     OccupancyGrid grid(g);
     const Pose pose{g.center_x(margin), g.center_y(margin), 0.0};
-    const ReferenceScan s = scan_alone(model, grid, pose);
+    const Scan s = scan_alone(model, grid, pose);
     LocalMap map(g);
     std::vector<CellUpdate> updates;
-    map.observe(model.fan, pose, s.range.data(), s.hit.data(), updates);
+    map.observe(s, updates);
     map.apply(updates.data(), updates.size(), nullptr);
     Eigen::Vector2d f = Eigen::Vector2d::Zero();
     map.for_each_frontier([&](double fx, double fy) {

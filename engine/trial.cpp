@@ -50,8 +50,7 @@ struct State {
   std::vector<std::uint8_t> stalled;  // (robots) this tick's move did not happen
   std::vector<std::uint8_t> was_stalled;
   std::vector<std::int64_t> next_control;  // (robots) tick of the next control step
-  std::vector<double> range;          // (robots x beams)
-  std::vector<std::uint8_t> hit;      // (robots x beams)
+  std::vector<Scan> scans;            // (robots) the latest scan
   std::vector<std::vector<CellUpdate>> updates;  // (robots) map-phase observations
   std::vector<std::vector<CellUpdate>> shared;   // (robots) share-phase joins
   std::vector<std::vector<CellChange>> changes;  // (robots) what the map phase raised
@@ -125,8 +124,8 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   s.stalled.assign(n, 0);
   s.was_stalled.assign(n, 0);
   s.next_control.assign(n, 0);
-  s.range.assign(static_cast<std::size_t>(n) * s.beams, 0.0);
-  s.hit.assign(static_cast<std::size_t>(n) * s.beams, 0);
+  s.scans.resize(n);
+  for (Scan& sc : s.scans) sc.reset(s.beams);
   s.updates.resize(n);
   s.shared.resize(n);
   s.changes.resize(n);
@@ -201,8 +200,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       const RandomStream noise(seed, i, Purpose::range_noise);
       const RandomStream drop(seed, i, Purpose::beam_dropout);
       sensors::scan(world.sensor, world.grid, bodies, i, {s.x[i], s.y[i], s.theta[i]}, noise,
-                    drop, static_cast<std::uint64_t>(k), &s.range[std::size_t(i) * s.beams],
-                    &s.hit[std::size_t(i) * s.beams], s.neighbours[i]);
+                    drop, static_cast<std::uint64_t>(k), s.scans[i], s.neighbours[i]);
     });
     lap(kSense);
 
@@ -211,9 +209,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       const int i = s.due[d];
       s.updates[i].clear();
       s.changes[i].clear();
-      s.map_of(i).observe(world.sensor.fan, {s.x[i], s.y[i], s.theta[i]},
-                          &s.range[std::size_t(i) * s.beams], &s.hit[std::size_t(i) * s.beams],
-                          s.updates[i]);
+      s.map_of(i).observe(s.scans[i], s.updates[i]);
       if (sharing != SharingMode::global) {
         s.maps[i].apply(s.updates[i].data(), s.updates[i].size(), &s.changes[i]);
       }
@@ -267,8 +263,8 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       agents::ControlInput in;
       in.pose = {s.x[i], s.y[i], s.theta[i]};
       in.fan = &world.sensor.fan;
-      in.range_m = &s.range[std::size_t(i) * s.beams];
-      in.hit = &s.hit[std::size_t(i) * s.beams];
+      in.range_m = s.scans[i].range_m.data();
+      in.hit = s.scans[i].hit.data();
       in.map = &s.map_of(i);
       in.neighbour_x = bx;
       in.neighbour_y = by;

@@ -37,11 +37,10 @@ struct RobotBodies {
 [[nodiscard]] double ray_circle(double ox, double oy, double dx, double dy, double cx,
                                 double cy, double r);
 
-/// One scan for robot `self` at `pose`: fills range_m[k] and hit[k] for each
-/// beam k. Noise draws come from `noise` at counter `tick`.
+/// One scan for robot `self` at `pose` into `out`: each beam's reading and
+/// the cells it entered. Noise draws come from the streams at counter `tick`.
 void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotBodies& bodies,
           int self, const Pose& pose, const RandomStream& noise, const RandomStream& dropout,
-          std::uint64_t tick, double* range_m, std::uint8_t* hit,
-          std::vector<int>& scratch_neighbours);
+          std::uint64_t tick, Scan& out, std::vector<int>& scratch_neighbours);
 
 }  // namespace swarmex::sensors

@@ -36,10 +36,13 @@ constexpr double kCaveObstacleFraction = 0.28;
 constexpr double kMinRockAreaM2 = 0.05;
 constexpr double kMinPassageM = 0.3;
 // cut-off regions whose disc centres cover at least this area are joined by a
-// tunnel; the tunnel search spends 1 a cell of free space and kTunnelRockCost
-// a cell of rock, up to the cost of kTunnelBudgetM of free space
+// tunnel; the tunnel search spends 1 a cell of free space and 1 to
+// 1 + kTunnelRockCost a cell of rock (the most where the noise field lies
+// kTunnelDepth or more above the threshold), up to the cost of kTunnelBudgetM
+// of free space
 constexpr double kMinPocketM2 = 0.1;
-constexpr int kTunnelRockCost = 3;
+constexpr int kTunnelRockCost = 6;
+constexpr double kTunnelDepth = 0.3;
 constexpr double kTunnelBudgetM = 3.0;
 
 // one noise octave: lattice spacing and amplitude
@@ -303,6 +306,24 @@ class CaveField {
     }
   }
 
+  // the field at one cell, as row() computes it with clear_start
+  [[nodiscard]] double at(int x, int y) const {
+    double value = 0.0;
+    for (const Lattice& l : lattice_) {
+      const double v = (g_.center_y(y) + l.offset_y) / l.spacing_m;
+      const int j = static_cast<int>(std::floor(v));
+      const double fy = smoothstep(v - j);
+      const double* r0 = &l.values[static_cast<std::size_t>(j) * l.nx];
+      const double* r1 = r0 + l.nx;
+      const int i = l.column[x];
+      const double a = r0[i] + (r1[i] - r0[i]) * fy;
+      const double b = r0[i + 1] + (r1[i + 1] - r0[i + 1]) * fy - a;
+      value += l.amplitude * (a + b * l.weight[x]);
+    }
+    const double s = start_weight(x, y);
+    return s > 0.0 ? value * (1.0 - s) + lowest_ * s : value;
+  }
+
   // the field over row y, written to out[0 .. width); with clear_start the
   // start corner is pulled down to the field's lowest value so it stays clear
   void row(int y, double* out, bool clear_start) {
@@ -324,19 +345,25 @@ class CaveField {
       }
     }
     // fade towards the lowest value near the start square
-    if (!clear_start) return;
-    const double dy = std::max({kStartLoM - g_.center_y(y), 0.0, g_.center_y(y) - kStartHiM});
-    if (dy >= kStartBlendM) return;
+    if (!clear_start || g_.center_y(y) >= kStartHiM + kStartBlendM) return;
     const int x_end = std::min(g_.width, g_.cell_x(kStartHiM + kStartBlendM) + 1);
     for (int x = 0; x < x_end; ++x) {
-      const double cx = g_.center_x(x);
-      const double dx = std::max({kStartLoM - cx, 0.0, cx - kStartHiM});
-      const double s = 1.0 - smoothstep(std::sqrt(dx * dx + dy * dy) / kStartBlendM);
-      out[x] = out[x] * (1.0 - s) + lowest_ * s;
+      const double s = start_weight(x, y);
+      if (s > 0.0) out[x] = out[x] * (1.0 - s) + lowest_ * s;
     }
   }
 
  private:
+  // how strongly the start clearing holds at a cell: 1 on the start square,
+  // fading smoothly to 0 at kStartBlendM from it
+  [[nodiscard]] double start_weight(int x, int y) const {
+    const double cx = g_.center_x(x);
+    const double cy = g_.center_y(y);
+    const double dx = std::max({kStartLoM - cx, 0.0, cx - kStartHiM});
+    const double dy = std::max({kStartLoM - cy, 0.0, cy - kStartHiM});
+    return 1.0 - smoothstep(std::sqrt(dx * dx + dy * dy) / kStartBlendM);
+  }
+
   struct Lattice {
     double spacing_m = 0, amplitude = 0, offset_x = 0, offset_y = 0;
     int nx = 0, ny = 0;
@@ -424,14 +451,15 @@ enum Sweep : std::uint8_t {
 };
 
 // joins every sizeable component of disc centres to the reached ones by the
-// cheapest path (a free cell costs 1, a rock cell rock_cost, up to budget),
-// whose cells become reached centres, so the later dilation carves a tunnel
-// one disc wide through the narrow gap (or thin rock) that cut it off.
+// cheapest path (a free cell costs 1, a rock cell rock_cost(cell) >= 1, up to
+// budget), whose cells become reached centres, so the later dilation carves a
+// tunnel one disc wide through the narrow gap (or thin rock) that cut it off.
 // Dial's bucket queue keeps each search linear in the cells it touches;
 // scratch (all zero on entry and exit) holds the settled parent directions.
+template <class RockCost>
 void join_centre_components(std::vector<std::uint8_t>& v, std::vector<std::uint8_t>& scratch,
                             const GridGeometry& g, int margin, std::int64_t min_component,
-                            int rock_cost, int budget) {
+                            RockCost&& rock_cost, int budget) {
   const int w = g.width;
   const std::int32_t step[4] = {1, -1, w, -w};
   // scratch: 0 unsettled, 1 + k came from step k, 5 a source
@@ -469,7 +497,7 @@ void join_centre_components(std::vector<std::uint8_t>& v, std::vector<std::uint8
         for (int d = 0; d < 4; ++d) {
           const std::int32_t n = c + step[d];
           if (!usable(n) || scratch[n] != 0 || v[n] == current) continue;
-          const int next = cost + (v[n] == rock ? rock_cost : 1);
+          const int next = cost + (v[n] == rock ? rock_cost(n) : 1);
           if (next <= budget) buckets[next].emplace_back(n, static_cast<std::uint8_t>(1 + d));
         }
       }
@@ -518,8 +546,9 @@ void join_centre_components(std::vector<std::uint8_t>& v, std::vector<std::uint8
 // The disc is the cells with dx^2 + dy^2 <= r^2; erosion and dilation both
 // work on per-row distances, so a cell costs one compare per disc row, and
 // the sweep states live in the grid's own cells to save memory.
+template <class RockCost>
 void keep_disc_reachable(OccupancyGrid& grid, std::int32_t seed, double radius_cells,
-                         int boundary_cells) {
+                         int boundary_cells, RockCost&& rock_cost) {
   const GridGeometry& g = grid.geometry();
   const double res = g.resolution_m;
   const int w = g.width;
@@ -567,7 +596,7 @@ void keep_disc_reachable(OccupancyGrid& grid, std::int32_t seed, double radius_c
   std::fill(dist.begin(), dist.end(), 0);
   join_centre_components(v, dist, g, boundary_cells + rmax + 1,
                          static_cast<std::int64_t>(std::ceil(kMinPocketM2 / (res * res))),
-                         kTunnelRockCost, cells_for(kTunnelBudgetM, res));
+                         rock_cost, cells_for(kTunnelBudgetM, res));
 
   // dilation: a cell is rock unless some reached centre's disc covers it,
   // that is unless on some disc row a reached centre lies within the limit
@@ -629,7 +658,13 @@ OccupancyGrid generate_caves(const GridGeometry& geometry, std::uint64_t seed) {
   // disc can reach from the start through passages at least kMinPassageM wide
   const auto min_rock = static_cast<std::int64_t>(std::ceil(kMinRockAreaM2 / (res * res)));
   remove_specks(grid.cells(), g, min_rock);
-  keep_disc_reachable(grid, start, std::min(120.0, 0.5 * kMinPassageM / res), t);
+  // tunnels follow the saddles between rocks: rock costs more the further
+  // the field there rises above the threshold
+  auto rock_cost = [&](std::int32_t cell) {
+    const double depth = (field.at(cell % g.width, cell / g.width) - threshold) / kTunnelDepth;
+    return 1 + static_cast<int>(std::lround(kTunnelRockCost * std::clamp(depth, 0.0, 1.0)));
+  };
+  keep_disc_reachable(grid, start, std::min(120.0, 0.5 * kMinPassageM / res), t, rock_cost);
   // the disc rounds the corners of the start square; give them back
   fill_box(grid, s0, s0, s1x, s1y, false);
   // the sweep can strand single rock cells where the edges of two discs meet

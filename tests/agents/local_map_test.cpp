@@ -3,20 +3,35 @@
 #include <catch2/catch.hpp>
 #include <random>
 
+#include "engine/raycast.h"
+
 using namespace swarmex;
 
 namespace {
 
 const GridGeometry kGeo{100, 60, 0.02};
 
-// one beam straight along +x from (0.51, 0.61)
-struct OneBeam {
-  BeamFan fan{1, 0.0, 1.0, 1.0};
-  Pose pose{0.51, 0.61, 0.0};
+// a one-beam scan straight along +x from (0.51, 0.61), its cells traced as
+// the range sensor traces them
+Scan one_beam(double range, std::uint8_t hit) {
+  Scan s;
+  s.reset(1);
+  s.range_m[0] = range;
+  s.hit[0] = hit;
+  if (hit != kHitDropped) {
+    traverse_ray(kGeo, 0.51, 0.61, 1.0, 0.0, range, [&](std::int32_t c, double) {
+      s.cells.push_back(c);
+      return true;
+    });
+  }
+  s.end[0] = static_cast<std::int32_t>(s.cells.size());
+  return s;
+}
 
+struct OneBeam {
   void scan(LocalMap& map, double range, std::uint8_t hit) const {
     std::vector<CellUpdate> ups;
-    map.observe(fan, pose, &range, &hit, ups);
+    map.observe(one_beam(range, hit), ups);
     map.apply(ups.data(), ups.size(), nullptr);
   }
 };
@@ -83,11 +98,9 @@ TEST_CASE("frontier marks only where the end cell was UNKNOWN", "[local_map]") {
   CHECK(cell(m, 75, 30) == kFree);
   b.scan(m, 1.6, kHitWall);  // WALL at 105? beyond the grid: nothing out there
   CHECK(cell(m, 99, 30) == kFree);
-  std::uint8_t dropped = kHitDropped;
-  double r = 1.9;
   std::vector<CellUpdate> ups;
   LocalMap fresh(kGeo);
-  fresh.observe(b.fan, b.pose, &r, &dropped, ups);
+  fresh.observe(one_beam(1.9, kHitDropped), ups);
   CHECK(ups.empty());
 }
 

@@ -23,11 +23,6 @@ OccupancyGrid box() {
   return g;
 }
 
-struct Scan {
-  std::vector<double> range = std::vector<double>(35);
-  std::vector<std::uint8_t> hit = std::vector<std::uint8_t>(35);
-};
-
 RangeSensorModel model() {
   const double deg = std::numbers::pi / 180;
   return {BeamFan(35, -170 * deg, 10 * deg, 2.0), 0.06, 0.0, 0.0};
@@ -42,7 +37,7 @@ TEST_CASE("each beam returns the analytic distance to the box walls", "[sensor]"
   Scan s;
   std::vector<int> scratch;
   const RandomStream r(1, 0, Purpose::range_noise);
-  scan(m, g, RobotBodies{}, 0, pose, r, r, 0, s.range.data(), s.hit.data(), scratch);
+  scan(m, g, RobotBodies{}, 0, pose, r, r, 0, s, scratch);
   for (int k = 0; k < 35; ++k) {
     const double a = pose.theta + (-170 + 10 * k) * std::numbers::pi / 180;
     const double c = std::cos(a), sn = std::sin(a);
@@ -55,10 +50,10 @@ TEST_CASE("each beam returns the analytic distance to the box walls", "[sensor]"
     INFO("beam " << k);
     if (t <= 2.0) {
       CHECK(s.hit[k] == kHitWall);
-      CHECK(s.range[k] == Approx(t).epsilon(1e-9));
+      CHECK(s.range_m[k] == Approx(t).epsilon(1e-9));
     } else {
       CHECK(s.hit[k] == kHitNone);
-      CHECK(s.range[k] == 2.0);
+      CHECK(s.range_m[k] == 2.0);
     }
   }
 }
@@ -72,11 +67,10 @@ TEST_CASE("a beam meets another robot's body at the exact ray-circle distance", 
   Scan s;
   std::vector<int> scratch;
   const RandomStream r(1, 0, Purpose::range_noise);
-  scan(m, g, RobotBodies{x, y, &index, 0.06}, 0, {1.0, 2.0, 0.0}, r, r, 0, s.range.data(),
-       s.hit.data(), scratch);
+  scan(m, g, RobotBodies{x, y, &index, 0.06}, 0, {1.0, 2.0, 0.0}, r, r, 0, s, scratch);
   const int ahead = 17;  // bearing 0
   CHECK(s.hit[ahead] == kHitRobot);
-  CHECK(s.range[ahead] == Approx(1.0 - std::sqrt(0.06 * 0.06 - 0.03 * 0.03)).epsilon(1e-12));
+  CHECK(s.range_m[ahead] == Approx(1.0 - std::sqrt(0.06 * 0.06 - 0.03 * 0.03)).epsilon(1e-12));
   CHECK(s.hit[ahead + 1] != kHitRobot);  // 10 degrees off passes it by
 }
 
@@ -89,11 +83,11 @@ TEST_CASE("range noise and dropout are seeded, reproducible and of the set size"
   auto run = [&](std::uint64_t seed, std::uint64_t tick) {
     Scan s;
     const RandomStream noise(seed, 3, Purpose::range_noise), drop(seed, 3, Purpose::beam_dropout);
-    scan(m, g, RobotBodies{}, 0, {0.5, 0.5, 0.0}, noise, drop, tick, s.range.data(), s.hit.data(), scratch);
+    scan(m, g, RobotBodies{}, 0, {0.5, 0.5, 0.0}, noise, drop, tick, s, scratch);
     return s;
   };
-  CHECK(run(7, 3).range == run(7, 3).range);
-  CHECK(run(7, 3).range != run(8, 3).range);
+  CHECK(run(7, 3).range_m == run(7, 3).range_m);
+  CHECK(run(7, 3).range_m != run(8, 3).range_m);
   int dropped = 0, total = 0;
   double sum_err = 0, sum_sq = 0;
   int returns = 0;
@@ -101,7 +95,7 @@ TEST_CASE("range noise and dropout are seeded, reproducible and of the set size"
     RangeSensorModel c = model();
     Scan s;
     const RandomStream r(1, 0, Purpose::range_noise);
-    scan(c, g, RobotBodies{}, 0, {0.5, 0.5, 0.0}, r, r, 0, s.range.data(), s.hit.data(), scratch);
+    scan(c, g, RobotBodies{}, 0, {0.5, 0.5, 0.0}, r, r, 0, s, scratch);
     return s;
   }();
   for (std::uint64_t tick = 0; tick < 400; ++tick) {
@@ -110,8 +104,8 @@ TEST_CASE("range noise and dropout are seeded, reproducible and of the set size"
       ++total;
       if (s.hit[k] == kHitDropped) {
         ++dropped;
-      } else if (s.hit[k] == kHitWall && clean.range[k] < 1.5) {
-        const double e = s.range[k] - clean.range[k];
+      } else if (s.hit[k] == kHitWall && clean.range_m[k] < 1.5) {
+        const double e = s.range_m[k] - clean.range_m[k];
         sum_err += e;
         sum_sq += e * e;
         ++returns;
