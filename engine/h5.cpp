@@ -161,6 +161,7 @@ void write_array(hid_t parent, const std::string& name, const std::vector<hsize_
       size = chunk[a] * rest;
     }
     H5Pset_chunk(dcpl.id(), static_cast<int>(chunk.size()), chunk.data());
+    H5Pset_obj_track_times(dcpl.id(), false);
     H5Pset_shuffle(dcpl.id());
     H5Pset_deflate(dcpl.id(), 4);
   }

@@ -187,3 +187,29 @@ TEST_CASE("bad input: exit 2, file, line and key named, nothing written", "[e2e]
   const Outcome bad_flag = swarmex_cli("run --frobnicate");
   CHECK(bad_flag.code == 2);
 }
+
+TEST_CASE("two runs of one trial differ only under /provenance; h5py reads the file", "[e2e]") {
+  const std::string dir = test::temp_dir("e2e-diff");
+  const std::string common = "run --quiet --set time_limit_s=15 --set sharing.mode=range --out ";
+  REQUIRE(swarmex_cli(common + dir + "/a.h5 --threads 1").code == 0);
+  REQUIRE(swarmex_cli(common + dir + "/b.h5 --threads 8").code == 0);
+  const int diff = std::system(("h5diff --exclude-path /provenance " + dir + "/a.h5 " + dir +
+                                "/b.h5 > " + dir + "/diff.txt 2>&1").c_str());
+  CHECK(diff == 0);
+  if (!fs::exists("/usr/bin/python3")) {
+    WARN("no /usr/bin/python3: skipping the h5py check");
+    return;
+  }
+  const std::string py =
+      "/usr/bin/python3 -c \"import h5py; f = h5py.File('" + dir + "/a.h5', 'r'); "
+      "assert f.attrs['format'] == 'swarmex-trial'; "
+      "assert 'sharing' in f['scenario'].asstr()[()]; "
+      "c = f['coverage/coverage'][:]; assert c[-1] == f['summary'].attrs['final_coverage']; "
+      "print('ok', len(c))\" 2>&1";
+  FILE* p = popen(py.c_str(), "r");
+  char buf[256] = {0};
+  const bool got = std::fgets(buf, sizeof buf, p) != nullptr;
+  pclose(p);
+  CHECK(got);
+  CHECK_THAT(std::string(buf), Catch::StartsWith("ok 301"));
+}
