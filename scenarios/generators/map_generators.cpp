@@ -1,3 +1,14 @@
+// Seeded map generators. Every random draw comes from one RandomStream keyed
+// by the map seed, with the generator phase as the tick and a draw number as
+// the index, so a map is a pure function of (geometry, seed).
+//
+// square: a boundary wall.
+// rooms:  a grid of rooms with jittered walls; a seeded spanning tree of
+//         doorways plus a few extra doors for loops.
+// caves:  thresholded value noise; tiny rocks dropped; then a robot-sized
+//         disc is swept from the start square (erode, flood, join cut-off
+//         regions by short tunnels along the rock saddles, dilate), so the
+//         free space is one region with passages at least kMinPassageM wide.
 #include "scenarios/generators/map_generators.h"
 
 #include <algorithm>
@@ -15,8 +26,9 @@
 namespace swarmex {
 namespace {
 
-// every length below is in metres; cell counts come from the resolution so a
-// map looks the same at any resolution
+// lengths and areas below are in metres (kTunnelDepth is in noise-field
+// units); cell counts come from the resolution, so a map looks the same at
+// any resolution
 constexpr double kWallThicknessM = 0.1;
 
 // rooms: target room pitch, wall jitter, doorway width and corner clearance
@@ -160,7 +172,7 @@ std::vector<int> room_wall_starts(int cells, double resolution_m, int t, const R
   return starts;
 }
 
-// smallest-index representative of a union-find set
+// the root of a's union-find set, halving the path on the way
 int find_root(std::vector<int>& parent, int a) {
   while (parent[a] != a) {
     parent[a] = parent[parent[a]];
