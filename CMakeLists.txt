@@ -53,6 +53,11 @@ target_link_libraries(swarmex_comms PUBLIC swarmex_agents)
 # engine: the trial runner, metrics, digest and HDF5 / PNG output
 add_library(swarmex_engine STATIC
   engine/world.cpp
+  engine/study.cpp
+  engine/study_plan.cpp
+  engine/journal.cpp
+  engine/study_file.cpp
+  engine/study_runner.cpp
   engine/physics.cpp
   engine/trial.cpp
   engine/calibration.cpp
@@ -66,7 +71,10 @@ add_executable(swarmex
   engine/cli/main.cpp
   engine/cli/run_command.cpp
   engine/cli/info_command.cpp
-  engine/cli/map_command.cpp)
+  engine/cli/map_command.cpp
+  engine/cli/study_command.cpp
+  engine/cli/replay_command.cpp
+  engine/cli/trial_output.cpp)
 target_link_libraries(swarmex PRIVATE swarmex_engine CLI11::CLI11 spdlog::spdlog)
 set_target_properties(swarmex PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

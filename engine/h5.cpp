@@ -191,15 +191,87 @@ std::vector<T> read_array(hid_t parent, const std::string& name, std::vector<hsi
   return out;
 }
 
+template <class T>
+Handle create_dataset(hid_t parent, const std::string& name, const std::vector<hsize_t>& dims,
+                      hsize_t chunk_rows, T fill) {
+  Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr));
+  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
+  std::vector<hsize_t> chunk = dims;
+  chunk[0] = std::max<hsize_t>(1, std::min(chunk_rows, dims[0]));
+  for (std::size_t a = 1; a < chunk.size(); ++a) chunk[a] = std::max<hsize_t>(1, chunk[a]);
+  H5Pset_chunk(dcpl.id(), static_cast<int>(chunk.size()), chunk.data());
+  H5Pset_obj_track_times(dcpl.id(), false);
+  H5Pset_shuffle(dcpl.id());
+  H5Pset_deflate(dcpl.id(), 4);
+  H5Pset_fill_value(dcpl.id(), native_type<T>(), &fill);
+  H5Pset_fill_time(dcpl.id(), H5D_FILL_TIME_ALLOC);
+  return Handle(H5Dcreate2(parent, name.c_str(), file_type<T>(), space.id(), H5P_DEFAULT,
+                           dcpl.id(), H5P_DEFAULT));
+}
+
+template <class T>
+void write_rows(hid_t dataset, hsize_t first, hsize_t rows, const T* data) {
+  Handle space(H5Dget_space(dataset));
+  const int rank = H5Sget_simple_extent_ndims(space.id());
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  H5Sget_simple_extent_dims(space.id(), dims.data(), nullptr);
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  start[0] = first;
+  count[0] = rows;
+  H5Sselect_hyperslab(space.id(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
+  Handle mem(H5Screate_simple(rank, count.data(), nullptr));
+  if (H5Dwrite(dataset, native_type<T>(), mem.id(), space.id(), H5P_DEFAULT, data) < 0) {
+    throw std::runtime_error("HDF5 row write");
+  }
+}
+
+Handle open_dataset(hid_t parent, const std::string& name) {
+  const hid_t id = H5Dopen2(parent, name.c_str(), H5P_DEFAULT);
+  if (id < 0) throw std::runtime_error("missing dataset '" + name + "'");
+  return Handle(id);
+}
+
+void hard_link(hid_t file, const std::string& target, const std::string& link) {
+  if (H5Lcreate_hard(file, target.c_str(), file, link.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0) {
+    throw std::runtime_error("HDF5 link " + link);
+  }
+}
+
+std::vector<std::string> attribute_names(hid_t obj) {
+  std::vector<std::string> out;
+  H5Aiterate2(obj, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+              [](hid_t, const char* name, const H5A_info_t*, void* data) -> herr_t {
+                static_cast<std::vector<std::string>*>(data)->push_back(name);
+                return 0;
+              },
+              &out);
+  return out;
+}
+
+std::vector<std::string> members(hid_t group) {
+  std::vector<std::string> out;
+  H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+             [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
+               static_cast<std::vector<std::string>*>(data)->push_back(name);
+               return 0;
+             },
+             &out);
+  return out;
+}
+
 #define SWARMEX_H5_ARRAY(T)                                                                  \
   template void write_array<T>(hid_t, const std::string&, const std::vector<hsize_t>&,      \
                                const T*);                                                    \
-  template std::vector<T> read_array<T>(hid_t, const std::string&, std::vector<hsize_t>*);
+  template std::vector<T> read_array<T>(hid_t, const std::string&, std::vector<hsize_t>*); \
+  template Handle create_dataset<T>(hid_t, const std::string&, const std::vector<hsize_t>&,  \
+                                    hsize_t, T);                                             \
+  template void write_rows<T>(hid_t, hsize_t, hsize_t, const T*);
 SWARMEX_H5_ARRAY(double)
 SWARMEX_H5_ARRAY(float)
 SWARMEX_H5_ARRAY(std::int64_t)
 SWARMEX_H5_ARRAY(std::int32_t)
 SWARMEX_H5_ARRAY(std::uint8_t)
+SWARMEX_H5_ARRAY(std::uint64_t)
 #undef SWARMEX_H5_ARRAY
 
 }  // namespace swarmex::h5

@@ -67,4 +67,26 @@ template <class T>
 [[nodiscard]] std::vector<T> read_array(hid_t parent, const std::string& name,
                                         std::vector<hsize_t>* dims = nullptr);
 
+/// Creates a chunked, compressed dataset of `dims` whose unwritten elements
+/// read as `fill`; chunks hold `chunk_rows` rows (the first dimension).
+template <class T>
+[[nodiscard]] Handle create_dataset(hid_t parent, const std::string& name,
+                                    const std::vector<hsize_t>& dims, hsize_t chunk_rows, T fill);
+
+/// Writes `rows` consecutive rows (along the first dimension) from `first`.
+template <class T>
+void write_rows(hid_t dataset, hsize_t first, hsize_t rows, const T* data);
+
+/// Opens a dataset of an open file or group.
+[[nodiscard]] Handle open_dataset(hid_t parent, const std::string& name);
+
+/// A hard link: `link` names the same object as `target` (both paths from `file`).
+void hard_link(hid_t file, const std::string& target, const std::string& link);
+
+/// Names of an object's attributes, alphabetically.
+[[nodiscard]] std::vector<std::string> attribute_names(hid_t obj);
+
+/// Names of the members of a group, in HDF5's (alphabetical) order.
+[[nodiscard]] std::vector<std::string> members(hid_t group);
+
 }  // namespace swarmex::h5

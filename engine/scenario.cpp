@@ -239,8 +239,10 @@ void apply_table(Spec& spec, const toml::table& table, const std::string& prefix
   }
 }
 
+}  // namespace
+
 // Checks that involve more than one key, after everything is set.
-void validate(const Spec& s) {
+void validate_scenario(const Spec& s) {
   const double ticks = s.control_period_s / s.physics_tick_s;
   if (std::lround(ticks) < 1) {
     fail(s.where("control.period_s"), "control.period_s",
@@ -275,7 +277,7 @@ void validate(const Spec& s) {
   }
 }
 
-toml::table parse_text(const std::string& text, const std::string& name) {
+toml::table parse_toml(const std::string& text, const std::string& name) {
   try {
     return toml::parse(text, name);
   } catch (const toml::parse_error& e) {
@@ -284,7 +286,9 @@ toml::table parse_text(const std::string& text, const std::string& name) {
   }
 }
 
-}  // namespace
+void apply_scenario_table(Spec& spec, const toml::table& table, const std::string& file) {
+  apply_table(spec, table, "", file);
+}
 
 ControllerKind Spec::controller_kind() const {
   return controller == "vf" ? ControllerKind::vf : ControllerKind::vf_frontier;
@@ -310,6 +314,8 @@ int Spec::jitter_ticks() const {
 std::int64_t Spec::limit_ticks() const {
   return static_cast<std::int64_t>(std::llround(time_limit_s / physics_tick_s));
 }
+
+bool is_scenario_key(const std::string& key) { return find_key(key) != nullptr; }
 
 std::string nearest_key(const std::string& key) {
   std::string best;
@@ -344,7 +350,7 @@ void apply_setting(Spec& spec, const std::string& key, const std::string& value_
 Spec parse_scenario(const std::string& text, const std::string& name,
                     const std::vector<std::string>& overrides) {
   Spec spec;
-  apply_table(spec, parse_text(text, name), "", name);
+  apply_table(spec, parse_toml(text, name), "", name);
   for (const std::string& o : overrides) {
     const auto eq = o.find('=');
     const SourceLocation at{"--set " + o, 0};
@@ -353,7 +359,7 @@ Spec parse_scenario(const std::string& text, const std::string& name,
     }
     apply_setting(spec, o.substr(0, eq), o.substr(eq + 1), at);
   }
-  validate(spec);
+  validate_scenario(spec);
   return spec;
 }
 

@@ -2,6 +2,8 @@
 // The scenario: an immutable, validated description of one trial's world,
 // swarm, sensors, controller, sharing and stop rules (docs/scenario.md).
 
+#include <toml++/toml.h>
+
 #include <cstdint>
 #include <map>
 #include <string>
@@ -103,8 +105,21 @@ struct KeyInfo {
 };
 [[nodiscard]] std::vector<KeyInfo> scenario_keys();
 
+/// Whether `key` is a scenario key.
+[[nodiscard]] bool is_scenario_key(const std::string& key);
+
 /// The valid key nearest to `key` (edit distance), or "" if none is close.
 [[nodiscard]] std::string nearest_key(const std::string& key);
+
+/// Parses TOML text; malformed text raises InputError with the line.
+[[nodiscard]] toml::table parse_toml(const std::string& text, const std::string& name);
+
+/// Applies a table of scenario keys (a scenario file, a study's [scenario]
+/// table) to spec, checking each key and value; `file` names it in errors.
+void apply_scenario_table(Spec& spec, const toml::table& table, const std::string& file);
+
+/// The checks that involve several keys; run after the last key is set.
+void validate_scenario(const Spec& spec);
 
 /// Applies flat TOML-valued settings (as from --set or a study axis) to a
 /// parsed table of a scenario; exposed for the study runner.

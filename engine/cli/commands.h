@@ -17,5 +17,8 @@ using Action = std::function<int()>;
 Action add_run_command(CLI::App& app);
 Action add_info_command(CLI::App& app);
 Action add_map_command(CLI::App& app);
+Action add_study_command(CLI::App& app);
+Action add_merge_command(CLI::App& app);
+Action add_replay_command(CLI::App& app);
 
 }  // namespace swarmex::cli

@@ -4,10 +4,13 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "engine/cli/commands.h"
 #include "engine/error.h"
 #include "engine/hdf5_io.h"
+#include "engine/journal.h"
+#include "engine/study_file.h"
 
 namespace swarmex::cli {
 namespace {
@@ -25,14 +28,89 @@ std::string json_string(const std::string& s) {
   return out + "\"";
 }
 
+int study_info(const std::string& path, bool json) {
+  // while a study runs, or after it was killed, the journal is the truth
+  std::optional<JournalContents> journal;
+  try {
+    journal = read_journal(journal_path(path));
+  } catch (const std::exception& e) {
+    throw InputError(journal_path(path), 0, "", e.what());
+  }
+  StudyPlan plan;
+  std::vector<TrialRecord> records;
+  if (journal) {
+    plan = journal->plan;
+    records = std::move(journal->records);
+  } else {
+    StudyData d;
+    try {
+      d = read_study_file(path);
+    } catch (const std::exception& e) {
+      throw InputError(path, 0, "", e.what());
+    }
+    plan = d.plan;
+    records = std::move(d.records);
+  }
+  std::vector<std::vector<const TrialRecord*>> by_config(plan.configs.size());
+  for (const TrialRecord& r : records) by_config.at(r.config).push_back(&r);
+  int planned = 0;
+  for (const PlannedConfig& c : plan.configs) planned += plan.planned_in_shard(c.id);
+  const int done = static_cast<int>(records.size());
+  if (json) {
+    std::string out = fmt::format(
+        "{{\"kind\": \"study\", \"file\": {}, \"engine_version\": {}, \"study_seed\": {}, "
+        "\"trials_per_config\": {}, \"shard\": {}, \"trials_done\": {}, \"trials_planned\": {}, "
+        "\"complete\": {}, \"from_journal\": {}, \"configs\": [",
+        json_string(path), json_string(plan.engine_version), plan.study_seed, plan.trials,
+        json_string(plan.shard.text()), done, planned, done == planned ? "true" : "false",
+        journal ? "true" : "false");
+    for (const PlannedConfig& c : plan.configs) {
+      const ConfigStats st = config_stats(by_config[c.id]);
+      out += fmt::format(
+          "{}{{\"id\": {}, \"label\": {}, \"trials_done\": {}, \"trials_planned\": {}, "
+          "\"mean_final_coverage\": {}, \"ci95_final_coverage\": {}, \"mean_t90\": {}, "
+          "\"ci95_t90\": {}, \"t90_reached\": {}, \"mean_rate40\": {}}}",
+          c.id ? ", " : "", c.id, json_string(c.label), by_config[c.id].size(),
+          plan.planned_in_shard(c.id), json_number(st.final_coverage.mean),
+          json_number(st.final_coverage.half_width), json_number(st.t90_s.mean),
+          json_number(st.t90_s.half_width), st.t90_s.n, json_number(st.rate40.mean));
+    }
+    fmt::print("{}]}}\n", out);
+    return kExitOk;
+  }
+  fmt::print("study      {} ({} configurations x {} trials, seed {}, engine {})\n", path,
+             plan.configs.size(), plan.trials, plan.study_seed, plan.engine_version);
+  if (plan.shard.count > 1) fmt::print("shard      {}\n", plan.shard.text());
+  fmt::print("trials     {} of {} done{}\n", done, planned,
+             journal ? " (from the journal: the study is running or was interrupted; --resume finishes it)" : "");
+  fmt::print("{:>4}  {:<40} {:>9}  {:>16}  {:>18}  {:>8}\n", "id", "label", "trials", "coverage (95% CI)",
+             "t90 s (95% CI)", "rate40");
+  auto ci = [](const stats::MeanCI& m, double scale, int digits) {
+    if (m.n == 0) return std::string("-");
+    const std::string hw = std::isfinite(m.half_width) ? fmt::format("{:.{}f}", scale * m.half_width, digits) : "?";
+    return fmt::format("{:.{}f} +- {}", scale * m.mean, digits, hw);
+  };
+  for (const PlannedConfig& c : plan.configs) {
+    const ConfigStats st = config_stats(by_config[c.id]);
+    fmt::print("{:>4}  {:<40} {:>4}/{:<4}  {:>16}  {:>18}  {:>8}\n", c.id, c.label, by_config[c.id].size(),
+               plan.planned_in_shard(c.id), ci(st.final_coverage, 100, 1), ci(st.t90_s, 1, 1),
+               st.rate40.n ? fmt::format("{:.3f}", st.rate40.mean) : "-");
+  }
+  return kExitOk;
+}
+
 int info(const std::string& path, bool json) {
-  if (!std::filesystem::exists(path)) throw InputError(path, 0, "", "no such file");
+  if (!std::filesystem::exists(path) && !std::filesystem::exists(journal_path(path))) {
+    throw InputError(path, 0, "", "no such file");
+  }
+  if (std::filesystem::exists(journal_path(path))) return study_info(path, json);
   std::string format;
   try {
     format = file_format(path);
   } catch (const std::exception&) {
     throw InputError(path, 0, "", "not an HDF5 file");
   }
+  if (format == "swarmex-study") return study_info(path, json);
   if (format != "swarmex-trial") {
     throw InputError(path, 0, "", "not a swarmex results file (format '" + format + "')");
   }

@@ -14,6 +14,9 @@ int main(int argc, char** argv) {
   actions["run"] = add_run_command(app);
   actions["info"] = add_info_command(app);
   actions["map"] = add_map_command(app);
+  actions["study"] = add_study_command(app);
+  actions["merge"] = add_merge_command(app);
+  actions["replay"] = add_replay_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -10,12 +10,10 @@
 #include <filesystem>
 #include <iostream>
 
-#include "engine/atomic_file.h"
 #include "engine/cli/commands.h"
+#include "engine/cli/trial_output.h"
 #include "engine/error.h"
-#include "engine/hdf5_io.h"
 #include "engine/parallel.h"
-#include "engine/render.h"
 #include "engine/trial.h"
 #include "engine/world.h"
 
@@ -32,19 +30,6 @@ struct RunOptions {
   bool quiet = false;
   bool profile = false;
 };
-
-// an output path must be in a directory that exists, before any work is done
-void check_output(const std::string& path, const std::string& option) {
-  if (path.empty()) return;
-  const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
-  if (!std::filesystem::is_directory(dir)) {
-    throw InputError(option + " " + path, 0, "", "directory " + dir.string() + " does not exist");
-  }
-}
-
-std::string seconds_or_dash(double t) {
-  return std::isnan(t) ? std::string("-") : fmt::format("{:.1f} s", t);
-}
 
 int run(const RunOptions& o, const std::string& command_line) {
   std::vector<std::string> sets = o.sets;
@@ -72,27 +57,10 @@ int run(const RunOptions& o, const std::string& command_line) {
   });
   if (!o.quiet && tty) std::fprintf(stderr, "\r%50s\r", "");
 
-  if (!o.out.empty()) {
-    AtomicFile file(o.out);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    write_trial_file(file.temp_path(), world, static_cast<std::uint64_t>(spec.seed), result,
-                     make_provenance(wall, threads, command_line));
-    file.commit();
-  }
-  if (!o.png.empty()) {
-    AtomicFile file(o.png);
-    render_trial_png(file.temp_path(), world, result);
-    file.commit();
-  }
-  const TrialSummary& s = result.summary;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  fmt::print(
-      "{} {} robots {} sharing={} seed={}: coverage {:.1f}%  t90 {}  rate40 {:.3f} pp/s  "
-      "stop {} at {:.1f} s  collisions {}  digest {}  wall {:.3f} s  {:.0f}x real time\n",
-      world.map_label, spec.robots, spec.controller, spec.sharing_mode, spec.seed,
-      100.0 * s.final_coverage, seconds_or_dash(s.t90_s), s.rate40, to_string(s.stop_reason),
-      s.stop_time_s, s.collisions, digest_hex(s.digest), wall,
-      wall > 0 ? s.stop_time_s / wall : 0.0);
+  write_trial_outputs(world, static_cast<std::uint64_t>(spec.seed), result, o.out, o.png, wall,
+                      threads, command_line);
+  print_summary_line(world, static_cast<std::uint64_t>(spec.seed), result, wall);
   if (o.profile) {
     double total = 0;
     for (double x : result.profile.seconds) total += x;
