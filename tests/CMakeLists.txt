@@ -11,6 +11,8 @@ add_executable(swarmex_tests
   engine/calibration_test.cpp
   engine/trial_test.cpp
   engine/determinism_test.cpp
+  engine/study_test.cpp
+  e2e/study_cli_test.cpp
   sensors/range_sensor_test.cpp
   agents/local_map_test.cpp
   agents/controllers_test.cpp

@@ -1,8 +1,6 @@
 // End-to-end: run the swarmex binary on real scenario files and read the
 // HDF5 it writes back.
 
-#include <sys/wait.h>
-
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -11,35 +9,17 @@
 
 #include "engine/h5.h"
 #include "engine/scenario.h"
-#include "test_paths.h"
+#include "cli_helpers.h"
 
 using namespace swarmex;
+using swarmex::test::Outcome;
+using swarmex::test::swarmex_cli;
+using swarmex::test::write_file;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Outcome {
-  int code;
-  std::string output;
-};
-
-Outcome swarmex_cli(const std::string& args) {
-  const std::string cmd = test::swarmex_bin() + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, p)) out += buf;
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
 std::string scenario(const std::string& name) { return test::source_dir() + "/scenarios/" + name; }
-
-std::string write_file(const std::string& dir, const std::string& name, const std::string& text) {
-  const std::string path = dir + "/" + name;
-  std::ofstream(path) << text;
-  return path;
-}
 
 // files in dir other than the inputs the test made
 int outputs_in(const std::string& dir) {
@@ -193,9 +173,7 @@ TEST_CASE("two runs of one trial differ only under /provenance; h5py reads the f
   const std::string common = "run --quiet --set time_limit_s=15 --set sharing.mode=range --out ";
   REQUIRE(swarmex_cli(common + dir + "/a.h5 --threads 1").code == 0);
   REQUIRE(swarmex_cli(common + dir + "/b.h5 --threads 8").code == 0);
-  const int diff = std::system(("h5diff --exclude-path /provenance " + dir + "/a.h5 " + dir +
-                                "/b.h5 > " + dir + "/diff.txt 2>&1").c_str());
-  CHECK(diff == 0);
+  CHECK(test::same_outside_provenance(dir + "/a.h5", dir + "/b.h5"));
   if (!fs::exists("/usr/bin/python3")) {
     WARN("no /usr/bin/python3: skipping the h5py check");
     return;

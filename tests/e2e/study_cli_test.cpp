@@ -1,0 +1,222 @@
+// End-to-end studies: determinism across threads and shards, kill -9 and
+// resume, merge rules, replay.
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <filesystem>
+#include <regex>
+#include <thread>
+
+#include "cli_helpers.h"
+#include "engine/h5.h"
+
+using namespace swarmex;
+using namespace swarmex::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+// 2 maps x 2 sharing modes x 6 trials of 20 s
+const char* kSmallStudy = R"(seed = 11
+trials = 6
+[scenario]
+robots = 4
+time_limit_s = 20
+[axes]
+map = ["square", "caves"]
+sharing = [{ mode = "none" }, { mode = "range", range_m = 2.0 }]
+)";
+
+int trials_done(const std::string& h5) {
+  const Outcome o = swarmex_cli("info --json " + h5);
+  std::smatch m;
+  if (o.code != 0 || !std::regex_search(o.output, m, std::regex("\"trials_done\": (\\d+)"))) return -1;
+  return std::stoi(m[1]);
+}
+
+}  // namespace
+
+TEST_CASE("a study gives the same datasets on 1, 2 and 8 threads", "[e2e][study][determinism]") {
+  const std::string dir = temp_dir("study-threads");
+  const std::string study = write_file(dir, "s.toml", kSmallStudy);
+  for (int threads : {1, 2, 8}) {
+    const Outcome o = swarmex_cli("study --quiet " + study + " --threads " + std::to_string(threads) +
+                                  " --out " + dir + "/t" + std::to_string(threads) + ".h5");
+    INFO(o.output);
+    REQUIRE(o.code == 0);
+  }
+  CHECK(same_outside_provenance(dir + "/t1.h5", dir + "/t2.h5"));
+  CHECK(same_outside_provenance(dir + "/t1.h5", dir + "/t8.h5"));
+  CHECK_FALSE(fs::exists(dir + "/t1.h5.journal"));
+  const Outcome info = swarmex_cli("info --json " + dir + "/t1.h5");
+  REQUIRE(info.code == 0);
+  for (const char* key : {"\"kind\": \"study\"", "\"label\": \"square/4/vf-frontier/none\"",
+                          "\"label\": \"caves/4/vf-frontier/range-2m\"", "\"trials_done\": 6",
+                          "\"trials_planned\": 6", "\"mean_final_coverage\"", "\"mean_t90\""}) {
+    CHECK_THAT(info.output, Catch::Contains(key));
+  }
+  // the file's layout, as h5py would read it
+  h5::Handle f = h5::open_file(dir + "/t1.h5");
+  h5::Handle g = h5::open_group(f.id(), "configs/003");
+  CHECK(h5::attr_string(g.id(), "label") == "caves/4/vf-frontier/range-2m");
+  std::vector<hsize_t> dims;
+  (void)h5::read_array<double>(g.id(), "coverage", &dims);
+  CHECK(dims == std::vector<hsize_t>{6, 21});
+  const auto done = h5::read_array<std::uint8_t>(g.id(), "done");
+  CHECK(done == std::vector<std::uint8_t>(6, 1));
+  const auto msgs = h5::read_array<std::int64_t>(g.id(), "messages");
+  CHECK(msgs[0] > 0);
+}
+
+TEST_CASE("shards merge into the file a single run writes", "[e2e][study][shards]") {
+  const std::string dir = temp_dir("study-shards");
+  const std::string study = write_file(dir, "s.toml", kSmallStudy);
+  REQUIRE(swarmex_cli("study --quiet " + study + " --out " + dir + "/all.h5").code == 0);
+  for (int i = 0; i < 3; ++i) {
+    const Outcome o = swarmex_cli("study --quiet " + study + " --shard " + std::to_string(i) +
+                                  "/3 --threads 1 --out " + dir + "/s" + std::to_string(i) + ".h5");
+    REQUIRE(o.code == 0);
+  }
+  const Outcome merged = swarmex_cli("merge " + dir + "/s0.h5 " + dir + "/s1.h5 " + dir +
+                                     "/s2.h5 --out " + dir + "/merged.h5");
+  INFO(merged.output);
+  REQUIRE(merged.code == 0);
+  CHECK(same_outside_provenance(dir + "/all.h5", dir + "/merged.h5"));
+
+  // refusals: a missing shard, an overlap, another study
+  const Outcome missing = swarmex_cli("merge " + dir + "/s0.h5 " + dir + "/s2.h5 --out " + dir + "/x.h5");
+  CHECK(missing.code == 2);
+  CHECK_THAT(missing.output, Catch::Contains("missing"));
+  const Outcome overlap = swarmex_cli("merge " + dir + "/s0.h5 " + dir + "/s1.h5 " + dir + "/s2.h5 " +
+                                      dir + "/s1.h5 --out " + dir + "/x.h5");
+  CHECK(overlap.code == 2);
+  CHECK_THAT(overlap.output, Catch::Contains("overlaps"));
+  const std::string other = write_file(dir, "o.toml", std::string(kSmallStudy) + "\n# changed\n");
+  REQUIRE(swarmex_cli("study --quiet " + other + " --shard 1/3 --out " + dir + "/o1.h5").code == 0);
+  const Outcome foreign = swarmex_cli("merge " + dir + "/s0.h5 " + dir + "/o1.h5 " + dir +
+                                      "/s2.h5 --out " + dir + "/x.h5");
+  CHECK(foreign.code == 2);
+  CHECK_THAT(foreign.output, Catch::Contains("different study"));
+  CHECK_FALSE(fs::exists(dir + "/x.h5"));
+}
+
+TEST_CASE("a study killed with SIGKILL keeps its trials and resumes to the same file",
+          "[e2e][study][resume]") {
+  const std::string dir = temp_dir("study-kill");
+  // about 3 s of work on one thread
+  const std::string study = write_file(dir, "s.toml", R"(seed = 3
+trials = 40
+[scenario]
+robots = 10
+time_limit_s = 40
+stop.when_settled = false
+[axes]
+map = ["rooms", "caves"]
+)");
+  REQUIRE(swarmex_cli("study --quiet " + study + " --out " + dir + "/ref.h5").code == 0);
+
+  const std::string out = dir + "/killed.h5";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl(swarmex_bin().c_str(), "swarmex", "study", "--quiet", "--threads", "1", study.c_str(),
+          "--out", out.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  REQUIRE(pid > 0);
+  // wait until some trials are in, then kill without warning
+  int seen = 0;
+  for (int k = 0; k < 2000 && seen < 5; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    if (fs::exists(out + ".journal")) seen = trials_done(out);
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  REQUIRE(WIFSIGNALED(status));
+  REQUIRE(fs::exists(out + ".journal"));
+
+  const int done = trials_done(out);
+  CHECK(done >= 5);
+  CHECK(done < 80);
+  const Outcome text = swarmex_cli("info " + out);
+  CHECK_THAT(text.output, Catch::Contains("of 80 done"));
+  // without --resume the study refuses to start over
+  const Outcome refused = swarmex_cli("study --quiet " + study + " --out " + out);
+  CHECK(refused.code == 2);
+  CHECK_THAT(refused.output, Catch::Contains("--resume"));
+  const Outcome resumed = swarmex_cli("study --quiet --resume " + study + " --out " + out);
+  INFO(resumed.output);
+  REQUIRE(resumed.code == 0);
+  std::smatch m;
+  REQUIRE(std::regex_search(resumed.output, m, std::regex("\\((\\d+) run now\\)")));
+  CHECK(std::stoi(m[1]) == 80 - done);
+  CHECK_FALSE(fs::exists(out + ".journal"));
+  CHECK(same_outside_provenance(dir + "/ref.h5", out));
+  // resuming a finished study has nothing to do
+  CHECK(swarmex_cli("study --quiet --resume " + study + " --out " + out).code == 0);
+}
+
+TEST_CASE("replay re-runs a trial and proves it with the digest", "[e2e][study][replay]") {
+  const std::string dir = temp_dir("study-replay");
+  const std::string study = write_file(dir, "s.toml", kSmallStudy);
+  REQUIRE(swarmex_cli("study --quiet " + study + " --out " + dir + "/s.h5").code == 0);
+  const Outcome by_label = swarmex_cli("replay " + dir + "/s.h5 --config caves/4/vf-frontier/range-2m --trial 4 --out " +
+                                       dir + "/t.h5 --png " + dir + "/t.png");
+  INFO(by_label.output);
+  REQUIRE(by_label.code == 0);
+  CHECK_THAT(by_label.output, Catch::Contains("matches the study"));
+  CHECK(fs::file_size(dir + "/t.png") > 1000);
+  // the trial file holds the full trace and the study's digest
+  h5::Handle s = h5::open_file(dir + "/s.h5");
+  const auto digests = h5::read_array<std::uint64_t>(s.id(), "configs/003/digest");
+  s.close();
+  h5::Handle t = h5::open_file(dir + "/t.h5");
+  char hex[32];
+  std::snprintf(hex, sizeof hex, "0x%016llx", static_cast<unsigned long long>(digests[4]));
+  CHECK(h5::attr_string(t.id(), "digest") == hex);
+  CHECK(h5::read_array<double>(t.id(), "trace/x").size() > 100);
+  t.close();
+  CHECK(swarmex_cli("replay " + dir + "/s.h5 --config 0 --trial 0").code == 0);
+  CHECK(swarmex_cli("replay " + dir + "/s.h5 --config nowhere --trial 0").code == 2);
+  CHECK(swarmex_cli("replay " + dir + "/s.h5 --config 0 --trial 6").code == 2);
+
+  // a study whose stored digest is wrong is caught
+  {
+    const hid_t f = H5Fopen((dir + "/s.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    const hid_t d = H5Dopen2(f, "configs/000/digest", H5P_DEFAULT);
+    std::vector<std::uint64_t> v(6);
+    H5Dread(d, H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    v[0] ^= 1;
+    H5Dwrite(d, H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Dclose(d);
+    H5Fclose(f);
+  }
+  const Outcome bad = swarmex_cli("replay " + dir + "/s.h5 --config 0 --trial 0");
+  CHECK(bad.code == 1);
+  CHECK_THAT(bad.output, Catch::Contains("digest mismatch"));
+}
+
+TEST_CASE("bad study input exits 2 and writes nothing", "[e2e][study][bad-input]") {
+  const std::string dir = temp_dir("study-bad");
+  const std::string out = " --out " + dir + "/out.h5";
+  const std::string unknown = write_file(dir, "u.toml", "seed = 1\ntrials = 2\n[axes]\nsharing.mod = [\"none\"]\n");
+  const Outcome o = swarmex_cli("study " + unknown + out);
+  CHECK(o.code == 2);
+  CHECK_THAT(o.output, Catch::Contains("u.toml:4") && Catch::Contains("sharing.mode"));
+  const std::string badmap = write_file(dir, "m.toml", "seed = 1\ntrials = 2\n[axes]\nmap = [\"caves\", \"gone.png\"]\n");
+  const Outcome m = swarmex_cli("study " + badmap + out);
+  CHECK(m.code == 2);
+  CHECK_THAT(m.output, Catch::Contains("gone.png"));
+  CHECK(swarmex_cli("study " + unknown + out + " --shard 4/2").code == 2);
+  CHECK_FALSE(fs::exists(dir + "/out.h5"));
+  CHECK_FALSE(fs::exists(dir + "/out.h5.journal"));
+  // an existing study is not overwritten
+  const std::string good = write_file(dir, "g.toml", "seed = 1\ntrials = 1\n[scenario]\ntime_limit_s = 2\n");
+  REQUIRE(swarmex_cli("study --quiet " + good + out).code == 0);
+  const Outcome again = swarmex_cli("study --quiet " + good + out);
+  CHECK(again.code == 2);
+  CHECK_THAT(again.output, Catch::Contains("exists"));
+}

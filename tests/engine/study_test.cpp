@@ -1,0 +1,181 @@
+#include "engine/study.h"
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "engine/error.h"
+#include "engine/journal.h"
+#include "engine/study_file.h"
+#include "engine/world.h"
+#include "test_paths.h"
+
+using namespace swarmex;
+
+namespace {
+
+const char* kStudy = R"(seed = 5
+trials = 3
+[scenario]
+map = "square"
+time_limit_s = 10
+[axes]
+robots = [1, 2]
+map = ["square", "rooms", "caves"]
+sharing = [{ mode = "none" }, { mode = "range", range_m = 1.5 }]
+)";
+
+InputError study_error(const std::string& text) {
+  try {
+    (void)parse_study(text, "st.toml", "");
+  } catch (const InputError& e) {
+    return e;
+  }
+  FAIL("no error");
+  throw;
+}
+
+}  // namespace
+
+TEST_CASE("axes expand in file order, the last axis fastest", "[study]") {
+  const Study s = parse_study(kStudy, "st.toml", "");
+  REQUIRE(s.configs.size() == 12);
+  CHECK(s.axis_names == std::vector<std::string>{"robots", "map", "sharing"});
+  CHECK(s.configs[0].label == "square/1/vf-frontier/none");
+  CHECK(s.configs[1].label == "square/1/vf-frontier/range-1.5m");
+  CHECK(s.configs[2].label == "rooms/1/vf-frontier/none");
+  CHECK(s.configs[6].label == "square/2/vf-frontier/none");
+  CHECK(s.configs[11].label == "caves/2/vf-frontier/range-1.5m");
+  CHECK(s.configs[11].spec.sharing_range_m == 1.5);
+  CHECK(s.configs[11].spec.time_limit_s == 10.0);
+  for (const StudyConfig& c : s.configs) CHECK(c.id == &c - s.configs.data());
+  CHECK(parse_study(kStudy, "st.toml", "", 50).trials == 50);
+}
+
+TEST_CASE("axes on other keys appear in the label", "[study]") {
+  const Study s = parse_study("seed = 1\ntrials = 1\n[axes]\nsensor.noise_sigma_m = [0.0, 0.02]\n",
+                              "x", "");
+  CHECK(s.configs[1].label == "caves/10/vf-frontier/none/sensor.noise_sigma_m=0.02");
+}
+
+TEST_CASE("trial seeds: the documented hash, distinct across configs and trials", "[study]") {
+  // pinned: changing the hash changes every study's results
+  CHECK(trial_seed(5, 0, 0) == trial_seed(5, 0, 0));
+  std::set<std::uint64_t> seen;
+  for (int c = 0; c < 20; ++c) {
+    for (int t = 0; t < 50; ++t) seen.insert(trial_seed(5, c, t));
+  }
+  CHECK(seen.size() == 1000);
+  CHECK(trial_seed(5, 1, 2) != trial_seed(6, 1, 2));
+  const std::uint64_t pinned = trial_seed(2015, 3, 7);
+  CHECK(pinned == 0xf5909e2068f19c36ULL);
+}
+
+TEST_CASE("a study names its base scenario file", "[study]") {
+  const std::string dir = test::temp_dir("study-base");
+  std::ofstream(dir + "/base.toml") << "map = \"rooms\"\nrobots = 4\n";
+  std::ofstream(dir + "/s.toml") << "seed = 1\ntrials = 2\nscenario_file = \"base.toml\"\n[scenario]\nrobots = 3\n";
+  const Study s = load_study(dir + "/s.toml");
+  REQUIRE(s.configs.size() == 1);
+  CHECK(s.configs[0].label == "rooms/3/vf-frontier/none");
+}
+
+TEST_CASE("bad study files name file, line and key", "[study][bad-input]") {
+  CHECK(study_error("seed = 1\ntrials = 2\ntrails = 3\n").line() == 3);
+  CHECK(study_error("trials = 2\n").key() == "seed");
+  CHECK(study_error("seed = 1\n").key() == "trials");
+  CHECK(study_error("seed = 1\ntrials = 0\n").key() == "trials");
+  const InputError axis = study_error("seed = 1\ntrials = 2\n[axes]\nrobots = 3\n");
+  CHECK(axis.line() == 4);
+  CHECK(axis.key() == "axes.robots");
+  const InputError key = study_error("seed = 1\ntrials = 2\n[axes]\n\nrobts = [1, 2]\n");
+  CHECK(key.line() == 5);
+  CHECK_THAT(key.what(), Catch::Contains("did you mean 'robots'"));
+  const InputError value = study_error("seed = 1\ntrials = 2\n[axes]\nrobots = [1, -2]\n");
+  CHECK_THAT(value.what(), Catch::Contains("out of range"));
+  CHECK_THAT(study_error("seed = 1\ntrials = 2\n[axes]\nrobots = [2, 2]\n").what(),
+             Catch::Contains("same"));
+  CHECK_THAT(study_error("seed = 1\ntrials = 2\n[scenario]\nmap = 3\n").what(),
+             Catch::Contains("expected a string"));
+  CHECK(study_error("seed = 1\ntrials = [\n").line() == 2);
+  CHECK_THROWS_AS(parse_shard("3/3"), InputError);
+  CHECK_THROWS_AS(parse_shard("1"), InputError);
+  CHECK(parse_shard("2/8").index == 2);
+}
+
+TEST_CASE("the journal keeps every whole record and drops a torn one", "[study][journal]") {
+  const std::string dir = test::temp_dir("journal");
+  const Study study = parse_study(kStudy, "st.toml", "");
+  const StudyPlan plan = make_plan(study, Shard{});
+  const std::string path = dir + "/j";
+  {
+    Journal j = Journal::create(path, plan);
+    for (int t = 0; t < 3; ++t) {
+      TrialRecord r;
+      r.config = 4;
+      r.trial = t;
+      r.seed = trial_seed(5, 4, t);
+      r.summary.digest = 100 + t;
+      r.summary.t90_s = t == 1 ? NAN : 30.0 + t;
+      r.coverage = {0.0, 0.5, 0.75};
+      j.append(r);
+    }
+  }
+  auto read = read_journal(path);
+  REQUIRE(read);
+  CHECK(read->plan.same_study(plan));
+  REQUIRE(read->records.size() == 3);
+  CHECK(read->records[2].summary.digest == 102);
+  CHECK(std::isnan(read->records[1].summary.t90_s));
+  CHECK(read->records[0].coverage == std::vector<double>{0.0, 0.5, 0.75});
+  // a kill in the middle of a write leaves a torn tail
+  const auto size = std::filesystem::file_size(path);
+  std::filesystem::resize_file(path, size - 5);
+  read = read_journal(path);
+  CHECK(read->records.size() == 2);
+  // and a reopened journal cuts it off before appending
+  {
+    Journal j = Journal::reopen(path, read->valid_bytes);
+    TrialRecord r;
+    r.config = 1;
+    j.append(r);
+  }
+  read = read_journal(path);
+  REQUIRE(read->records.size() == 3);
+  CHECK(read->records[2].config == 1);
+  CHECK_FALSE(read_journal(dir + "/none"));
+}
+
+TEST_CASE("a study file round-trips its plan and records", "[study][hdf5]") {
+  const std::string dir = test::temp_dir("study-file");
+  const Study study = parse_study(kStudy, "st.toml", "");
+  const StudyPlan plan = make_plan(study, Shard{1, 2});
+  std::vector<OccupancyGrid> grids;
+  for (const StudyConfig& c : study.configs) grids.push_back(load_map(c.spec));
+  std::vector<const OccupancyGrid*> maps;
+  for (const auto& g : grids) maps.push_back(&g);
+  {
+    StudyFileWriter w(dir + "/s.h5", plan, maps, make_provenance(0, 1, "test"));
+    TrialRecord r;
+    r.config = 3;
+    r.trial = 1;
+    r.seed = trial_seed(5, 3, 1);
+    r.summary.digest = 77;
+    r.summary.final_coverage = 0.5;
+    r.summary.stop_reason = StopReason::settled;
+    r.summary.messages = 9;
+    r.coverage.assign(plan.configs[3].seconds, 0.25);
+    w.write(r);
+    w.close(1.0);
+  }
+  const StudyData d = read_study_file(dir + "/s.h5");
+  CHECK(d.plan.same_study(plan));
+  CHECK(d.plan.shard.text() == "1/2");
+  REQUIRE(d.records.size() == 1);
+  CHECK(d.records[0].summary.digest == 77);
+  CHECK(d.records[0].summary.stop_reason == StopReason::settled);
+  CHECK(d.records[0].summary.messages == 9);
+  CHECK(d.records[0].coverage.size() == 11);
+  CHECK(read_study_map(dir + "/s.h5", 5).cells() == grids[5].cells());
+}
