@@ -27,6 +27,7 @@ test: build
 
 bench: build
 	./$(BUILD)/bench/trial_throughput
+	./$(BUILD)/bench/study_throughput
 
 clean:
 	rm -rf $(BUILD)

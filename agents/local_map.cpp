@@ -13,24 +13,49 @@ LocalMap::LocalMap(const GridGeometry& geometry)
       tile_version_(static_cast<std::size_t>(tiles_x_) * tiles_y_, 0),
       tile_known_(static_cast<std::size_t>(tiles_x_) * tiles_y_, 0) {}
 
-void LocalMap::observe(const Scan& scan, std::vector<CellUpdate>& out) const {
+void LocalMap::note_change(std::int32_t cell, std::uint8_t before, std::uint8_t after) {
+  const int tile = tile_of(cell);
+  if (tile_version_[tile] != version_) {
+    tile_version_[tile] = version_;
+    change_log_.push_back({version_, tile});
+  }
+  if (after < before && (drop_log_.empty() || drop_log_.back().version != version_ ||
+                         drop_log_.back().tile != tile)) {
+    drop_log_.push_back({version_, tile});
+  }
+  if (before == kUnknown && tile_known_[tile]++ == 0) ++known_tiles_;
+  if (before == kFrontier) ++frontier_dead_;
+  if (after == kFrontier) {
+    frontier_.push_back(cell);
+    frontier_x_.push_back(geometry_.center_x(cell % geometry_.width));
+    frontier_y_.push_back(geometry_.center_y(cell / geometry_.width));
+  }
+}
+
+void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
+  ++version_;
+  auto set = [&](std::int32_t cell, std::uint8_t value) {
+    const std::uint8_t before = cells_[cell];
+    if (before == value) return;
+    cells_[cell] = value;
+    note_change(cell, before, value);
+    if (changes != nullptr) changes->push_back({cell, before, value});
+  };
   const int beams = static_cast<int>(scan.hit.size());
   for (int k = 0; k < beams; ++k) {
     const int first = scan.begin_of(k);
     const int last = scan.end[k] - 1;
     if (last < first) continue;  // dropped
-    for (int c = first; c < last; ++c) {
-      const std::int32_t cell = scan.cells[c];
-      if (cells_[cell] < kFree) out.push_back({cell, kFree});
-    }
+    for (int c = first; c < last; ++c) set(scan.cells[c], kFree);
     const std::int32_t end_cell = scan.cells[last];
     if (end_cell < 0) continue;  // the edge of the world
     if (scan.hit[k] == kHitWall) {
-      if (cells_[end_cell] < kWall) out.push_back({end_cell, kWall});
-    } else if (scan.hit[k] == kHitNone) {
-      if (cells_[end_cell] == kUnknown) out.push_back({end_cell, kFrontier});
+      set(end_cell, kWall);
+    } else if (scan.hit[k] == kHitNone && cells_[end_cell] == kUnknown) {
+      set(end_cell, kFrontier);
     }
   }
+  if (frontier_dead_ > 64 && 2 * frontier_dead_ > frontier_.size()) compact_frontiers();
 }
 
 void LocalMap::apply(const CellUpdate* updates, std::size_t count,
@@ -41,18 +66,7 @@ void LocalMap::apply(const CellUpdate* updates, std::size_t count,
     const std::uint8_t before = cells_[u.cell];
     if (u.value <= before) continue;
     cells_[u.cell] = u.value;
-    const int tile = tile_of(u.cell);
-    if (tile_version_[tile] != version_) {
-      tile_version_[tile] = version_;
-      change_log_.push_back({version_, tile});
-    }
-    if (before == kUnknown && tile_known_[tile]++ == 0) ++known_tiles_;
-    if (before == kFrontier) ++frontier_dead_;
-    if (u.value == kFrontier) {
-      frontier_.push_back(u.cell);
-      frontier_x_.push_back(geometry_.center_x(u.cell % geometry_.width));
-      frontier_y_.push_back(geometry_.center_y(u.cell / geometry_.width));
-    }
+    note_change(u.cell, before, u.value);
     if (changes != nullptr) changes->push_back({u.cell, before, u.value});
   }
   if (frontier_dead_ > 64 && 2 * frontier_dead_ > frontier_.size()) compact_frontiers();

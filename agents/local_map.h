@@ -1,9 +1,10 @@
 #pragma once
 // A robot's local map: one cell state a grid cell (UNKNOWN, FRONTIER, FREE,
-// WALL), updated from scans and merged with other maps by the join of
-// model.md. Every update is a join, so a map only ever rises in the order
-// UNKNOWN < FRONTIER < FREE < WALL: merges commute, and a cell that leaves
-// FRONTIER never returns to it.
+// WALL). A robot's own scans update it by model.md's rules, beam by beam
+// (so a later beam passing a cell a noisy reading marked WALL frees it
+// again); maps received from other robots are merged by the join
+// UNKNOWN < FRONTIER < FREE < WALL, which commutes. No rule makes a cell
+// UNKNOWN again, so a cell becomes FRONTIER at most once.
 
 #include <cstdint>
 #include <vector>
@@ -39,11 +40,12 @@ class LocalMap {
   [[nodiscard]] std::uint8_t at(std::int32_t cell) const { return cells_[cell]; }
   [[nodiscard]] const std::vector<std::uint8_t>& cells() const { return cells_; }
 
-  /// The update rules of model.md for one scan, as joins, without touching the
-  /// map: appends to `out` every cell the scan would raise. Beams: cells from
-  /// the robot to the end point (exclusive) FREE; a wall hit's end cell WALL; a
-  /// max-range end cell FRONTIER (if UNKNOWN). Dropped beams are skipped.
-  void observe(const Scan& scan, std::vector<CellUpdate>& out) const;
+  /// The update rules of model.md for one scan, for each beam in index
+  /// order: the cells from the robot to the end point (exclusive) become FREE;
+  /// a wall hit's end cell becomes WALL; a max-range beam's end cell becomes
+  /// FRONTIER if it was UNKNOWN. Dropped beams change nothing. Appends every
+  /// cell that changed to `changes` if given.
+  void integrate(const Scan& scan, std::vector<CellChange>* changes);
 
   /// Joins the updates into the map; appends what rose to `changes` if given.
   void apply(const CellUpdate* updates, std::size_t count, std::vector<CellChange>* changes);
@@ -76,6 +78,15 @@ class LocalMap {
       if (tile_version_[e.tile] == e.version) f(e.tile);
     }
   }
+  /// Calls f(tile) once for every tile where a cell fell (WALL freed by a
+  /// scan) after `version`: there a receiver may know less than a sender it
+  /// already merged.
+  template <class F>
+  void for_each_tile_dropped_since(std::uint64_t version, F&& f) const {
+    for (auto it = drop_log_.rbegin(); it != drop_log_.rend() && it->version > version; ++it) {
+      f(it->tile);
+    }
+  }
   [[nodiscard]] int tile_count() const { return tiles_x_ * tiles_y_; }
   /// Tiles holding at least one known (not UNKNOWN) cell.
   [[nodiscard]] int known_tiles() const { return known_tiles_; }
@@ -91,6 +102,8 @@ class LocalMap {
     return (iy >> kTileShift) * tiles_x_ + (ix >> kTileShift);
   }
   void compact_frontiers();
+  // records one cell's change: frontier list, tile stamps, known counts
+  void note_change(std::int32_t cell, std::uint8_t before, std::uint8_t after);
 
   GridGeometry geometry_;
   std::vector<std::uint8_t> cells_;         // (height x width) cell states
@@ -104,6 +117,7 @@ class LocalMap {
   std::vector<std::uint16_t> tile_known_;   // (tiles) known cells in the tile
   int known_tiles_ = 0;
   std::vector<TileStamp> change_log_;       // (changes) ascending version
+  std::vector<TileStamp> drop_log_;         // (drops) ascending version
   std::uint64_t version_ = 0;
 };
 

@@ -3,3 +3,6 @@ add_executable(trial_throughput trial_throughput.cpp)
 target_link_libraries(trial_throughput PRIVATE swarmex_engine)
 target_compile_definitions(trial_throughput PRIVATE SWARMEX_BIN="$<TARGET_FILE:swarmex>")
 add_dependencies(trial_throughput swarmex)
+
+add_executable(study_throughput study_throughput.cpp)
+target_link_libraries(study_throughput PRIVATE swarmex_engine)

@@ -8,20 +8,26 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
                            int count, std::vector<CellUpdate>& out, ShareStats& stats) {
   auto& seen = last_seen_[self];
   const LocalMap& mine = maps[self];
+  std::vector<int> tiles;
   for (int n = 0; n < count; ++n) {
     const int j = neighbours[n];
     auto it = std::lower_bound(seen.begin(), seen.end(), j,
-                               [](const auto& e, int id) { return e.first < id; });
-    if (it == seen.end() || it->first != j) it = seen.insert(it, {j, 0});
+                               [](const Contact& e, int id) { return e.sender < id; });
+    if (it == seen.end() || it->sender != j) it = seen.insert(it, Contact{j, 0, 0});
     const LocalMap& theirs = maps[j];
-    std::int64_t tiles = 0;
-    theirs.for_each_tile_changed_since(it->second, [&](int tile) {
-      mine.collect_join(theirs, tile, out);
-      ++tiles;
-    });
-    it->second = theirs.version();
+    tiles.clear();
+    theirs.for_each_tile_changed_since(it->sender_version, [&](int t) { tiles.push_back(t); });
+    const std::size_t sent = tiles.size();
+    mine.for_each_tile_dropped_since(it->receiver_version, [&](int t) { tiles.push_back(t); });
+    if (tiles.size() > sent) {  // a tile both sent and dropped is joined once
+      std::sort(tiles.begin(), tiles.end());
+      tiles.erase(std::unique(tiles.begin(), tiles.end()), tiles.end());
+    }
+    for (int t : tiles) mine.collect_join(theirs, t, out);
+    it->sender_version = theirs.version();
+    it->receiver_version = mine.version() + 1;  // the apply that follows
     stats.messages += 1;
-    stats.bytes += kHeaderBytes + tiles * kTileBytes;
+    stats.bytes += kHeaderBytes + static_cast<std::int64_t>(tiles.size()) * kTileBytes;
   }
 }
 

@@ -1,9 +1,11 @@
 #pragma once
 // Map sharing between robots (model.md): `range` sends a robot's local map to
 // every robot within R, merged by the join; `global` gives all robots one map.
-// Range sharing sends deltas: only the tiles that changed since the receiver
-// last merged that sender, which gives exactly the full-map join because the
-// join is idempotent and maps only rise.
+// Range sharing sends deltas: after a merge the receiver knows at least what
+// the sender knew, cell by cell, so the join can only add something where
+// the sender changed a tile since, or where the receiver's own knowledge fell
+// (a scan freed a WALL). Joining just those tiles gives exactly the
+// full-map join.
 
 #include <cstdint>
 #include <utility>
@@ -35,13 +37,19 @@ class RangeSharing {
   /// For receiver `self`, appends to `out` what its neighbours (ids ascending)
   /// know beyond its own map, and records the contact. Reads the maps only;
   /// touches only the receiver's own bookkeeping, so receivers can run in
-  /// parallel. The caller applies `out` to the receiver's map afterwards.
+  /// parallel. The caller then applies `out` to the receiver's map, in one
+  /// LocalMap::apply call.
   void collect(int self, const std::vector<LocalMap>& maps, const int* neighbours, int count,
                std::vector<CellUpdate>& out, ShareStats& stats);
 
  private:
-  // per receiver: (sender, sender's map version when last merged), by sender
-  std::vector<std::vector<std::pair<int, std::uint64_t>>> last_seen_;
+  struct Contact {
+    int sender;
+    std::uint64_t sender_version;    // sender's map when last merged
+    std::uint64_t receiver_version;  // receiver's map just after that merge
+  };
+  // per receiver: its contacts, by sender id
+  std::vector<std::vector<Contact>> last_seen_;
 };
 
 }  // namespace swarmex::comms

@@ -63,9 +63,7 @@ Calibration calibrate(const Spec& spec) {
     const Pose pose{g.center_x(margin), g.center_y(margin), 0.0};
     const Scan s = scan_alone(model, grid, pose);
     LocalMap map(g);
-    std::vector<CellUpdate> updates;
-    map.observe(s, updates);
-    map.apply(updates.data(), updates.size(), nullptr);
+    map.integrate(s, nullptr);
     Eigen::Vector2d f = Eigen::Vector2d::Zero();
     map.for_each_frontier([&](double fx, double fy) {
       const double bearing = std::atan2(fy - pose.y, fx - pose.x);

@@ -13,6 +13,7 @@
 #include "agents/controllers.h"
 #include "agents/local_map.h"
 #include "comms/sharing.h"
+#include "engine/coverage.h"
 #include "engine/parallel.h"
 #include "engine/physics.h"
 #include "engine/random.h"
@@ -51,15 +52,12 @@ struct State {
   std::vector<std::uint8_t> was_stalled;
   std::vector<std::int64_t> next_control;  // (robots) tick of the next control step
   std::vector<Scan> scans;            // (robots) the latest scan
-  std::vector<std::vector<CellUpdate>> updates;  // (robots) map-phase observations
   std::vector<std::vector<CellUpdate>> shared;   // (robots) share-phase joins
-  std::vector<std::vector<CellChange>> changes;  // (robots) what the map phase raised
+  std::vector<std::vector<CellChange>> changes;  // (robots) this tick's changes to its map
   std::vector<std::vector<int>> neighbours;      // (robots) scratch
   std::vector<std::int64_t> collisions, stalled_ticks, control_steps;  // (robots)
   std::vector<comms::ShareStats> share;           // (robots)
   std::vector<LocalMap> maps;          // (robots), or one map shared by all (global)
-  LocalMap combined;                   // join of all maps (none/range)
-  std::int64_t covered = 0;            // reachable free cells known FREE/FRONTIER
   std::vector<double> hist_x, hist_y;  // (robots x window+1) ring of past positions
   int hist_len = 0;
   std::vector<int> due;
@@ -68,8 +66,6 @@ struct State {
 
   [[nodiscard]] LocalMap& map_of(int i) { return maps.size() == 1 ? maps[0] : maps[i]; }
 };
-
-bool is_covered(std::uint8_t state) { return state == kFrontier || state == kFree; }
 
 }  // namespace
 
@@ -126,7 +122,6 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   s.next_control.assign(n, 0);
   s.scans.resize(n);
   for (Scan& sc : s.scans) sc.reset(s.beams);
-  s.updates.resize(n);
   s.shared.resize(n);
   s.changes.resize(n);
   s.neighbours.resize(n);
@@ -138,9 +133,8 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     s.maps.emplace_back(geo);
   } else {
     s.maps.assign(n, LocalMap(geo));
-    s.combined = LocalMap(geo);
   }
-  LocalMap& swarm_map = sharing == SharingMode::global ? s.maps[0] : s.combined;
+  SwarmCoverage coverage_count(world.reachable);
   comms::RangeSharing range_sharing(sharing == SharingMode::range ? n : 0);
 
   const int window = static_cast<int>(std::lround(spec.stop_settle_window_s / dt));
@@ -204,18 +198,19 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     });
     lap(kSense);
 
-    // map: each robot joins its scan into its map (global: all into one)
-    for_each_index(nd, grain, [&](int d) {
-      const int i = s.due[d];
-      s.updates[i].clear();
-      s.changes[i].clear();
-      s.map_of(i).observe(s.scans[i], s.updates[i]);
-      if (sharing != SharingMode::global) {
-        s.maps[i].apply(s.updates[i].data(), s.updates[i].size(), &s.changes[i]);
-      }
-    });
+    // map: each robot integrates its scan into its map (global: all into
+    // the one map, in id order)
     if (sharing == SharingMode::global) {
-      for (int i : s.due) s.maps[0].apply(s.updates[i].data(), s.updates[i].size(), &s.changes[i]);
+      for (int i : s.due) {
+        s.changes[i].clear();
+        s.maps[0].integrate(s.scans[i], &s.changes[i]);
+      }
+    } else {
+      for_each_index(nd, grain, [&](int d) {
+        const int i = s.due[d];
+        s.changes[i].clear();
+        s.maps[i].integrate(s.scans[i], &s.changes[i]);
+      });
     }
     lap(kMap);
 
@@ -231,7 +226,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       });
       for_each_index(nd, grain, [&](int d) {
         const int i = s.due[d];
-        s.maps[i].apply(s.shared[i].data(), s.shared[i].size(), nullptr);
+        s.maps[i].apply(s.shared[i].data(), s.shared[i].size(), &s.changes[i]);
       });
     } else if (sharing == SharingMode::global) {
       for (int i : s.due) {
@@ -288,24 +283,12 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     });
     lap(kControl);
 
-    // observe: the swarm's map, coverage, settling, trace, stop rules
-    if (sharing != SharingMode::global) {
-      for (int i : s.due) {
-        std::vector<CellChange>& ch = s.changes[i];
-        std::vector<CellUpdate>& up = s.updates[i];  // reuse as the combined batch
-        up.clear();
-        for (const CellChange& c : ch) up.push_back({c.cell, c.after});
-        ch.clear();
-        s.combined.apply(up.data(), up.size(), &ch);
-      }
-    }
+    // observe: coverage from every map change, settling, trace, stop rules
     for (int i : s.due) {
-      for (const CellChange& c : s.changes[i]) {
-        if (!world.reachable[c.cell]) continue;
-        s.covered += static_cast<int>(is_covered(c.after)) - static_cast<int>(is_covered(c.before));
-      }
+      for (const CellChange& c : s.changes[i]) coverage_count.update(c);
     }
-    const double coverage = static_cast<double>(s.covered) / reach_free;
+    const std::int64_t covered = coverage_count.covered();
+    const double coverage = static_cast<double>(covered) / reach_free;
     result.coverage.push_back(coverage);
     const int slot = static_cast<int>(k % ring);
     for (int i = 0; i < n; ++i) {
@@ -349,7 +332,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       next_progress += options.progress_interval_s;
     }
     bool stop = false;
-    if (spec.stop_when_explored && s.covered >= need_explored) {
+    if (spec.stop_when_explored && covered >= need_explored) {
       sum.stop_reason = StopReason::explored;
       stop = true;
     } else if (spec.stop_when_settled && all_settled) {
@@ -401,7 +384,8 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     XXH3_64bits_update(h, v->data(), v->size() * sizeof(std::int64_t));
   }
   for (const LocalMap& m : s.maps) XXH3_64bits_update(h, m.cells().data(), m.cells().size());
-  XXH3_64bits_update(h, &s.covered, sizeof s.covered);
+  const std::int64_t covered = coverage_count.covered();
+  XXH3_64bits_update(h, &covered, sizeof covered);
   result.robot_collisions = s.collisions;
   for (int i = 0; i < n; ++i) {
     sum.collisions += s.collisions[i];
@@ -415,7 +399,14 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   XXH3_64bits_update(h, result.coverage.data(), result.coverage.size() * sizeof(double));
   sum.digest = XXH3_64bits_digest(h);
   XXH3_freeState(h);
-  result.combined_map = swarm_map.cells();
+  // the swarm's map: the join of all maps
+  result.combined_map = s.maps[0].cells();
+  for (std::size_t m = 1; m < s.maps.size(); ++m) {
+    const std::vector<std::uint8_t>& cells = s.maps[m].cells();
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      result.combined_map[c] = std::max(result.combined_map[c], cells[c]);
+    }
+  }
   for (int i = 0; i < n; ++i) result.final_poses.push_back({s.x[i], s.y[i], s.theta[i]});
   result.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
   return result;

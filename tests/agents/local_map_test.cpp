@@ -30,9 +30,7 @@ Scan one_beam(double range, std::uint8_t hit) {
 
 struct OneBeam {
   void scan(LocalMap& map, double range, std::uint8_t hit) const {
-    std::vector<CellUpdate> ups;
-    map.observe(one_beam(range, hit), ups);
-    map.apply(ups.data(), ups.size(), nullptr);
+    map.integrate(one_beam(range, hit), nullptr);
   }
 };
 
@@ -80,7 +78,7 @@ TEST_CASE("a max-range beam frees its path and marks a frontier at its end", "[l
 TEST_CASE("a wall hit marks its end cell WALL; a robot hit leaves it", "[local_map]") {
   LocalMap m(kGeo);
   OneBeam b;
-  b.scan(m, 0.49, kHitWall);  // end point x = 1.00: the face of cell 50
+  b.scan(m, 0.50, kHitWall);  // end point x = 1.01, inside cell 50
   CHECK(cell(m, 49, 30) == kFree);
   CHECK(cell(m, 50, 30) == kWall);
   LocalMap r(kGeo);
@@ -98,10 +96,47 @@ TEST_CASE("frontier marks only where the end cell was UNKNOWN", "[local_map]") {
   CHECK(cell(m, 75, 30) == kFree);
   b.scan(m, 1.6, kHitWall);  // WALL at 105? beyond the grid: nothing out there
   CHECK(cell(m, 99, 30) == kFree);
-  std::vector<CellUpdate> ups;
+  std::vector<CellChange> ch;
   LocalMap fresh(kGeo);
-  fresh.observe(one_beam(1.9, kHitDropped), ups);
-  CHECK(ups.empty());
+  fresh.integrate(one_beam(1.9, kHitDropped), &ch);
+  CHECK(ch.empty());
+}
+
+TEST_CASE("beams apply in index order: a later beam frees a WALL an earlier one marked",
+          "[local_map]") {
+  // beam 0 stops short at cell 60 (a noisy reading); beam 1 passes through it
+  Scan s;
+  s.reset(2);
+  const std::int32_t row = kGeo.index(0, 30);
+  for (int ix = 25; ix <= 60; ++ix) s.cells.push_back(row + ix);
+  s.end[0] = static_cast<std::int32_t>(s.cells.size());
+  s.hit[0] = kHitWall;
+  for (int ix = 25; ix <= 80; ++ix) s.cells.push_back(row + ix);
+  s.end[1] = static_cast<std::int32_t>(s.cells.size());
+  s.hit[1] = kHitNone;
+  LocalMap m(kGeo);
+  std::vector<CellChange> ch;
+  m.integrate(s, &ch);
+  CHECK(m.at(row + 60) == kFree);
+  CHECK(m.at(row + 80) == kFrontier);
+  // the other way round the WALL stands
+  Scan r;
+  r.reset(2);
+  for (int ix = 25; ix <= 80; ++ix) r.cells.push_back(row + ix);
+  r.end[0] = static_cast<std::int32_t>(r.cells.size());
+  r.hit[0] = kHitNone;
+  for (int ix = 25; ix <= 60; ++ix) r.cells.push_back(row + ix);
+  r.end[1] = static_cast<std::int32_t>(r.cells.size());
+  r.hit[1] = kHitWall;
+  LocalMap n(kGeo);
+  n.integrate(r, nullptr);
+  CHECK(n.at(row + 60) == kWall);
+  // a WALL freed by a later scan is a fall the map records for delta sharing
+  int dropped = 0;
+  n.integrate(one_beam(1.2, kHitNone), nullptr);
+  n.for_each_tile_dropped_since(0, [&](int) { ++dropped; });
+  CHECK(n.at(row + 60) == kFree);
+  CHECK(dropped == 1);
 }
 
 TEST_CASE("the join is commutative, associative and idempotent", "[local_map][join]") {

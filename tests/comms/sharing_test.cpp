@@ -13,19 +13,33 @@ TEST_CASE("delta sharing equals the dense full-map join on random histories", "[
   std::vector<std::vector<std::uint8_t>> dense(robots, std::vector<std::uint8_t>(geo.cell_count(), 0));
   comms::RangeSharing sharing(robots);
   std::vector<comms::ShareStats> stats(robots);
+  long drops = 0;
   for (int step = 0; step < 300; ++step) {
-    // a few robots observe: random clusters of cells rise
+    // a few robots scan: beams of random cells near a random point, applied
+    // by the model's rules (so WALLs can be freed again, as with noise)
     for (int i = 0; i < robots; ++i) {
       if (rng() % 3 != 0) continue;
-      std::vector<CellUpdate> ups;
+      Scan scan;
+      scan.reset(6);
       const int cx = rng() % geo.width, cy = rng() % geo.height;
-      for (int k = 0; k < 30; ++k) {
-        const int x = std::clamp(cx + static_cast<int>(rng() % 9) - 4, 0, geo.width - 1);
-        const int y = std::clamp(cy + static_cast<int>(rng() % 9) - 4, 0, geo.height - 1);
-        ups.push_back({geo.index(x, y), static_cast<std::uint8_t>(1 + rng() % 3)});
+      for (int b = 0; b < 6; ++b) {
+        const int len = 1 + static_cast<int>(rng() % 6);
+        for (int k = 0; k < len; ++k) {
+          const int x = std::clamp(cx + static_cast<int>(rng() % 9) - 4, 0, geo.width - 1);
+          const int y = std::clamp(cy + static_cast<int>(rng() % 9) - 4, 0, geo.height - 1);
+          scan.cells.push_back(geo.index(x, y));
+        }
+        scan.hit[b] = rng() % 2 ? kHitWall : kHitNone;
+        scan.end[b] = static_cast<std::int32_t>(scan.cells.size());
       }
-      maps[i].apply(ups.data(), ups.size(), nullptr);
-      for (const auto& u : ups) dense[i][u.cell] = std::max(dense[i][u.cell], u.value);
+      maps[i].integrate(scan, nullptr);
+      for (int b = 0; b < 6; ++b) {
+        const int first = scan.begin_of(b), last = scan.end[b] - 1;
+        for (int c = first; c < last; ++c) dense[i][scan.cells[c]] = kFree;
+        std::uint8_t& e = dense[i][scan.cells[last]];
+        if (scan.hit[b] == kHitWall) e = kWall;
+        else if (e == kUnknown) e = kFrontier;
+      }
     }
     // synchronous exchange: receivers collect from what neighbours knew before
     std::vector<std::vector<CellUpdate>> inbox(robots);
@@ -42,7 +56,9 @@ TEST_CASE("delta sharing equals the dense full-map join on random histories", "[
     }
     for (int i = 0; i < robots; ++i) maps[i].apply(inbox[i].data(), inbox[i].size(), nullptr);
     for (int i = 0; i < robots; ++i) REQUIRE(maps[i].cells() == dense[i]);
+    drops += step;
   }
+  CHECK(drops > 0);
   for (const auto& s : stats) {
     CHECK(s.messages > 0);
     CHECK(s.bytes >= s.messages * comms::kHeaderBytes);
