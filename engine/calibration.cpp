@@ -5,6 +5,7 @@
 
 #include "agents/controllers.h"
 #include "agents/local_map.h"
+#include "engine/error.h"
 #include "engine/world.h"
 #include "sensors/range_sensor.h"
 
@@ -35,16 +36,17 @@ Calibration calibrate(const Spec& spec) {
   unit.radius_m = spec.robot_radius_m;
   Calibration cal;
 
-  // a wall perpendicular to the heading, its face 1 m ahead
+  // a wall perpendicular to the heading, its face 1 m ahead (the robot
+  // stands 1 m before the first wall column's edge, room to spare behind)
   {
     const int margin = static_cast<int>(std::ceil((range + 0.5) / res));
-    const int to_wall = static_cast<int>(std::lround(1.0 / res));
-    GridGeometry g{margin + to_wall + 10, 2 * margin + 1, res};
+    const int face = static_cast<int>(std::ceil((range + 1.5) / res));
+    GridGeometry g{face + 10, 2 * margin + 1, res};
     OccupancyGrid grid(g);
     for (int iy = 0; iy < g.height; ++iy) {
-      for (int ix = margin + to_wall; ix < g.width; ++ix) grid.set_wall(ix, iy, true);
+      for (int ix = face; ix < g.width; ++ix) grid.set_wall(ix, iy, true);
     }
-    const Pose pose{margin * res, g.center_y(margin), 0.0};
+    const Pose pose{face * res - 1.0, g.center_y(margin), 0.0};
     const Scan s = scan_alone(model, grid, pose);
     agents::ControlInput in;
     in.pose = pose;
@@ -52,7 +54,13 @@ Calibration calibrate(const Spec& spec) {
     in.range_m = s.range_m.data();
     in.hit = s.hit.data();
     const double f = agents::wall_force(in, unit).norm();
-    cal.q_wall = f > 0.0 ? 1.0 / f : 1.0;
+    if (!(f > 0.0)) {
+      const SourceLocation at = spec.where("sensor.range_m");
+      throw InputError(at.file, at.line, "sensor.range_m",
+                       "no beam meets a wall 1 m ahead, so Q_wall cannot be calibrated: the sensor "
+                       "needs a range over 1 m and a beam within 60 degrees of the heading");
+    }
+    cal.q_wall = 1.0 / f;
   }
 
   // open space: the frontier marks one scan leaves within +-90 degrees
@@ -72,7 +80,13 @@ Calibration calibrate(const Spec& spec) {
       }
     });
     const double n = f.norm();
-    cal.q_frontier = n > 0.0 ? 1.0 / n : 1.0;
+    if (!(n > 0.0)) {
+      const SourceLocation at = spec.where("sensor.first_bearing_deg");
+      throw InputError(at.file, at.line, "sensor.first_bearing_deg",
+                       "no beam lies within 90 degrees of the heading, so Q_frontier cannot be "
+                       "calibrated");
+    }
+    cal.q_frontier = 1.0 / n;
   }
   return cal;
 }

@@ -60,7 +60,7 @@ void write_trial_file(const std::string& path, const World& world, std::uint64_t
     h5::set_attr(g.id(), "stop_time_s", s.stop_time_s);
     h5::set_attr(g.id(), "stop_reason", std::string(to_string(s.stop_reason)));
     h5::set_attr(g.id(), "collisions", s.collisions);
-    h5::set_attr(g.id(), "stalled_ticks", s.stalled_ticks);
+    h5::set_attr(g.id(), "bumps", s.bumps);
     h5::set_attr(g.id(), "control_steps", s.control_steps);
     h5::set_attr(g.id(), "messages", s.messages);
     h5::set_attr(g.id(), "bytes", s.bytes);
@@ -149,7 +149,7 @@ TrialInfo read_trial_info(const std::string& path) {
   s.stop_time_s = h5::attr_double(g.id(), "stop_time_s");
   info.stop_reason = h5::attr_string(g.id(), "stop_reason");
   s.collisions = h5::attr_int(g.id(), "collisions");
-  s.stalled_ticks = h5::attr_int(g.id(), "stalled_ticks");
+  s.bumps = h5::attr_int(g.id(), "bumps");
   s.control_steps = h5::attr_int(g.id(), "control_steps");
   s.messages = h5::attr_int(g.id(), "messages");
   s.bytes = h5::attr_int(g.id(), "bytes");

@@ -112,7 +112,7 @@ std::string encode_record(const TrialRecord& r) {
     o.put(v);
   }
   o.put<std::int32_t>(static_cast<std::int32_t>(s.stop_reason));
-  for (std::int64_t v : {s.collisions, s.stalled_ticks, s.control_steps, s.messages, s.bytes}) o.put(v);
+  for (std::int64_t v : {s.collisions, s.bumps, s.control_steps, s.messages, s.bytes}) o.put(v);
   o.put(s.digest);
   o.put<std::uint64_t>(r.coverage.size());
   for (double c : r.coverage) o.put(c);
@@ -130,7 +130,7 @@ TrialRecord decode_record(In in) {
     *v = in.get<double>();
   }
   s.stop_reason = static_cast<StopReason>(in.get<std::int32_t>());
-  for (std::int64_t* v : {&s.collisions, &s.stalled_ticks, &s.control_steps, &s.messages, &s.bytes}) {
+  for (std::int64_t* v : {&s.collisions, &s.bumps, &s.control_steps, &s.messages, &s.bytes}) {
     *v = in.get<std::int64_t>();
   }
   s.digest = in.get<std::uint64_t>();

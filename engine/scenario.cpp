@@ -270,6 +270,23 @@ void validate_scenario(const Spec& s) {
     fail(s.where("start.spacing_m"), "start.spacing_m",
          "start spacing must exceed 2 x (robot.radius_m + start.jitter_m) so robots do not overlap");
   }
+  // bounds that keep a trial's arrays in memory
+  const double ticks_total = s.time_limit_s / s.physics_tick_s;
+  if (ticks_total > 2e7) {
+    fail(s.where("time_limit_s"), "time_limit_s",
+         "the trial would run " + format_bound(ticks_total) +
+             " physics ticks (at most 2e7): shorten time_limit_s or lengthen physics.tick_s");
+  }
+  const double window_ticks = s.stop_settle_window_s / s.physics_tick_s;
+  if (window_ticks * static_cast<double>(s.robots) > 1e8) {
+    fail(s.where("stop.settle_window_s"), "stop.settle_window_s",
+         "the settle window holds " + format_bound(window_ticks) + " ticks for each of " +
+             std::to_string(s.robots) + " robots (at most 1e8 positions): shorten it");
+  }
+  if (s.sensor_range_m / s.resolution_m > 2500) {
+    fail(s.where("sensor.range_m"), "sensor.range_m",
+         "a beam would cross more than 2500 cells: lower sensor.range_m or raise resolution_m");
+  }
   const double max_step = (s.k_fwd + s.b_fwd) * s.physics_tick_s;
   if (max_step >= s.robot_radius_m) {
     fail(s.where("physics.tick_s"), "physics.tick_s",
@@ -344,6 +361,7 @@ void apply_setting(Spec& spec, const std::string& key, const std::string& value_
   } catch (const toml::parse_error&) {
     t = toml::table{{"v", value_text}};
   }
+  if (t.size() != 1) fail(where, key, "expected a single value");
   set_value(spec, *def, *t.get("v"), where);
 }
 

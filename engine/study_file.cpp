@@ -13,7 +13,7 @@ namespace swarmex {
 
 const char* const kStudyFloatFields[7] = {"final_coverage", "t50_s", "t90_s", "t99_s",
                                           "rate40", "settle_time_s", "stop_time_s"};
-const char* const kStudyIntFields[5] = {"collisions", "stalled_ticks", "control_steps",
+const char* const kStudyIntFields[5] = {"collisions", "bumps", "control_steps",
                                         "messages", "bytes"};
 
 namespace {
@@ -35,11 +35,11 @@ void set_float_field(TrialSummary& s, int k, double v) {
   *f[k] = v;
 }
 std::int64_t int_field(const TrialSummary& s, int k) {
-  const std::int64_t v[5] = {s.collisions, s.stalled_ticks, s.control_steps, s.messages, s.bytes};
+  const std::int64_t v[5] = {s.collisions, s.bumps, s.control_steps, s.messages, s.bytes};
   return v[k];
 }
 void set_int_field(TrialSummary& s, int k, std::int64_t v) {
-  std::int64_t* f[5] = {&s.collisions, &s.stalled_ticks, &s.control_steps, &s.messages, &s.bytes};
+  std::int64_t* f[5] = {&s.collisions, &s.bumps, &s.control_steps, &s.messages, &s.bytes};
   *f[k] = v;
 }
 

@@ -17,6 +17,7 @@
 #include "engine/parallel.h"
 #include "engine/physics.h"
 #include "engine/random.h"
+#include "engine/settle.h"
 #include "engine/spatial_index.h"
 #include "sensors/range_sensor.h"
 
@@ -55,11 +56,9 @@ struct State {
   std::vector<std::vector<CellUpdate>> shared;   // (robots) share-phase joins
   std::vector<std::vector<CellChange>> changes;  // (robots) this tick's changes to its map
   std::vector<std::vector<int>> neighbours;      // (robots) scratch
-  std::vector<std::int64_t> collisions, stalled_ticks, control_steps;  // (robots)
+  std::vector<std::int64_t> collisions, bumps, control_steps;  // (robots)
   std::vector<comms::ShareStats> share;           // (robots)
   std::vector<LocalMap> maps;          // (robots), or one map shared by all (global)
-  std::vector<double> hist_x, hist_y;  // (robots x window+1) ring of past positions
-  int hist_len = 0;
   std::vector<int> due;
   std::vector<std::uint8_t> scratch_stalled;
   SpatialIndex index;
@@ -79,13 +78,14 @@ void summarise_coverage(const std::vector<double>& coverage, double tick_s, Tria
     if (std::isnan(out.t90_s) && coverage[k] >= 0.9) out.t90_s = t;
     if (std::isnan(out.t99_s) && coverage[k] >= 0.99) out.t99_s = t;
   }
-  // least-squares slope of coverage (percent) against time over t <= 40 s
+  // least-squares slope of coverage (percent) against time over t <= 40 s;
+  // a trial that stopped sooner holds its final coverage to 40 s
   double st = 0, sc = 0, stt = 0, stc = 0;
   std::size_t m = 0;
-  for (std::size_t k = 0; k < coverage.size(); ++k) {
+  const auto samples = static_cast<std::size_t>(std::floor(40.0 / tick_s + 1e-9)) + 1;
+  for (std::size_t k = 0; k < samples && !coverage.empty(); ++k) {
     const double t = static_cast<double>(k) * tick_s;
-    if (t > 40.0 + 1e-9) break;
-    const double c = 100.0 * coverage[k];
+    const double c = 100.0 * coverage[std::min(k, coverage.size() - 1)];
     st += t;
     sc += c;
     stt += t * t;
@@ -126,7 +126,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   s.changes.resize(n);
   s.neighbours.resize(n);
   s.collisions.assign(n, 0);
-  s.stalled_ticks.assign(n, 0);
+  s.bumps.assign(n, 0);
   s.control_steps.assign(n, 0);
   s.share.assign(n, {});
   if (sharing == SharingMode::global) {
@@ -137,10 +137,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   SwarmCoverage coverage_count(world.reachable);
   comms::RangeSharing range_sharing(sharing == SharingMode::range ? n : 0);
 
-  const int window = static_cast<int>(std::lround(spec.stop_settle_window_s / dt));
-  const int ring = window + 1;
-  s.hist_x.assign(static_cast<std::size_t>(n) * ring, 0.0);
-  s.hist_y.assign(static_cast<std::size_t>(n) * ring, 0.0);
+  SettleTracker settle(n, static_cast<int>(std::lround(spec.stop_settle_window_s / dt)));
 
   // start poses: the nominal lattice plus seeded jitter
   const double deg = std::numbers::pi / 180.0;
@@ -290,31 +287,8 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     const std::int64_t covered = coverage_count.covered();
     const double coverage = static_cast<double>(covered) / reach_free;
     result.coverage.push_back(coverage);
-    const int slot = static_cast<int>(k % ring);
-    for (int i = 0; i < n; ++i) {
-      s.hist_x[std::size_t(i) * ring + slot] = s.x[i];
-      s.hist_y[std::size_t(i) * ring + slot] = s.y[i];
-    }
-    s.hist_len = std::min(s.hist_len + 1, ring);
-    bool all_settled = s.hist_len == ring;
-    if (all_settled) {
-      const int oldest = static_cast<int>((k + 1) % ring);
-      const double r2 = spec.stop_settle_radius_m * spec.stop_settle_radius_m;
-      for (int i = 0; i < n && all_settled; ++i) {
-        const double* hx = &s.hist_x[std::size_t(i) * ring];
-        const double* hy = &s.hist_y[std::size_t(i) * ring];
-        // newest first: a moving robot fails at once
-        for (int a = 0; a < ring; ++a) {
-          const int q = (slot - a + ring) % ring;
-          const double dx = hx[q] - hx[oldest];
-          const double dy = hy[q] - hy[oldest];
-          if (dx * dx + dy * dy > r2) {
-            all_settled = false;
-            break;
-          }
-        }
-      }
-    }
+    settle.record(s.x.data(), s.y.data());
+    const bool all_settled = settle.all_settled(spec.stop_settle_radius_m);
     if (all_settled && std::isnan(sum.settle_time_s)) sum.settle_time_s = t;
     if (options.trace) {
       for (int i : s.due) {
@@ -359,8 +333,8 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     physics::resolve_stalls(moves, n, move_grain, s.scratch_stalled);
     for (int i = 0; i < n; ++i) {
       if (s.stalled[i]) {
-        ++s.stalled_ticks[i];
-        if (!s.was_stalled[i]) ++s.collisions[i];
+        ++s.collisions[i];
+        if (!s.was_stalled[i]) ++s.bumps[i];
       } else {
         s.x[i] = s.px[i];
         s.y[i] = s.py[i];
@@ -380,7 +354,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   for (const std::vector<double>* v : {&s.x, &s.y, &s.theta, &s.v, &s.w}) {
     XXH3_64bits_update(h, v->data(), v->size() * sizeof(double));
   }
-  for (const std::vector<std::int64_t>* v : {&s.collisions, &s.stalled_ticks, &s.control_steps, &s.next_control}) {
+  for (const std::vector<std::int64_t>* v : {&s.collisions, &s.bumps, &s.control_steps, &s.next_control}) {
     XXH3_64bits_update(h, v->data(), v->size() * sizeof(std::int64_t));
   }
   for (const LocalMap& m : s.maps) XXH3_64bits_update(h, m.cells().data(), m.cells().size());
@@ -389,7 +363,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   result.robot_collisions = s.collisions;
   for (int i = 0; i < n; ++i) {
     sum.collisions += s.collisions[i];
-    sum.stalled_ticks += s.stalled_ticks[i];
+    sum.bumps += s.bumps[i];
     sum.control_steps += s.control_steps[i];
     sum.messages += s.share[i].messages;
     sum.bytes += s.share[i].bytes;

@@ -40,8 +40,8 @@ struct TrialSummary {
   double settle_time_s = 0.0;   ///< first time every robot had settled; NaN if never
   double stop_time_s = 0.0;
   StopReason stop_reason = StopReason::time_limit;
-  std::int64_t collisions = 0;     ///< bumper presses: moves that stalled after one that did not
-  std::int64_t stalled_ticks = 0;  ///< robot-ticks spent stalled
+  std::int64_t collisions = 0;     ///< moves that did not happen (robot-ticks stalled)
+  std::int64_t bumps = 0;          ///< contacts: stalls after a tick without one
   std::int64_t control_steps = 0;  ///< robot control steps taken
   std::int64_t messages = 0;
   std::int64_t bytes = 0;
@@ -55,7 +55,7 @@ struct TrialResult {
   Trace trace;                              ///< filled when options.trace
   std::vector<std::uint8_t> combined_map;   ///< (cells) the swarm's joined map at the end
   std::vector<Pose> final_poses;            ///< (robots)
-  std::vector<std::int64_t> robot_collisions;  ///< (robots)
+  std::vector<std::int64_t> robot_collisions;  ///< (robots) stalled moves
   Profile profile;
   double wall_seconds = 0.0;
 };

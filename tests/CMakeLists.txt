@@ -12,6 +12,7 @@ add_executable(swarmex_tests
   engine/trial_test.cpp
   engine/determinism_test.cpp
   engine/study_test.cpp
+  engine/settle_test.cpp
   e2e/study_cli_test.cpp
   sensors/range_sensor_test.cpp
   agents/local_map_test.cpp

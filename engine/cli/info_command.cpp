@@ -121,13 +121,13 @@ int info(const std::string& path, bool json) {
         "{{\"kind\": \"trial\", \"seed\": {}, \"digest\": {}, \"map\": {}, \"robots\": {}, "
         "\"controller\": {}, \"sharing\": {}, \"final_coverage\": {}, \"t50\": {}, \"t90\": {}, "
         "\"t99\": {}, \"rate40\": {}, \"settle_time\": {}, \"stop_time\": {}, \"stop_reason\": {}, "
-        "\"collisions\": {}, \"stalled_ticks\": {}, \"messages\": {}, \"bytes\": {}, "
+        "\"collisions\": {}, \"bumps\": {}, \"messages\": {}, \"bytes\": {}, "
         "\"wall_seconds\": {}, \"real_time_factor\": {}, \"engine_version\": {}}}\n",
         t.seed, json_string(t.digest), json_string(t.map), t.robots, json_string(t.controller),
         json_string(t.sharing), json_number(s.final_coverage), json_number(s.t50_s),
         json_number(s.t90_s), json_number(s.t99_s), json_number(s.rate40),
         json_number(s.settle_time_s), json_number(s.stop_time_s), json_string(t.stop_reason),
-        s.collisions, s.stalled_ticks, s.messages, s.bytes, json_number(t.wall_seconds),
+        s.collisions, s.bumps, s.messages, s.bytes, json_number(t.wall_seconds),
         json_number(t.real_time_factor), json_string(t.engine_version));
     return kExitOk;
   }
@@ -138,7 +138,7 @@ int info(const std::string& path, bool json) {
              secs(s.t50_s), secs(s.t90_s), secs(s.t99_s));
   fmt::print("rate40     {:.3f} percentage points per second\n", s.rate40);
   fmt::print("stop       {} at {:.1f} s (settled: {})\n", t.stop_reason, s.stop_time_s, secs(s.settle_time_s));
-  fmt::print("collisions {} ({} robot-ticks stalled)\n", s.collisions, s.stalled_ticks);
+  fmt::print("collisions {} stalled moves ({} contacts)\n", s.collisions, s.bumps);
   fmt::print("sharing    {} messages, {} bytes\n", s.messages, s.bytes);
   fmt::print("wall       {:.3f} s ({:.0f}x real time), engine {}\n", t.wall_seconds,
              t.real_time_factor, t.engine_version);

@@ -23,7 +23,7 @@ namespace {
 struct RunOptions {
   std::string scenario;
   std::vector<std::string> sets;
-  std::int64_t seed = -1;
+  std::string seed;
   int threads = 0;
   std::string out;
   std::string png;
@@ -32,9 +32,11 @@ struct RunOptions {
 };
 
 int run(const RunOptions& o, const std::string& command_line) {
-  std::vector<std::string> sets = o.sets;
-  if (o.seed >= 0) sets.push_back("seed=" + std::to_string(o.seed));
-  const Spec spec = load_scenario(o.scenario, sets);
+  Spec spec = load_scenario(o.scenario, o.sets);
+  if (!o.seed.empty()) {
+    apply_setting(spec, "seed", o.seed, {"--seed " + o.seed, 0});
+    validate_scenario(spec);
+  }
   check_output(o.out, "--out");
   check_output(o.png, "--png");
   const int threads = thread_count(o.threads);
@@ -79,7 +81,7 @@ Action add_run_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("run", "run one trial of a scenario");
   cmd->add_option("scenario", o->scenario,
                   "scenario TOML (default: the embedded caves, 10 robots, vf-frontier, no sharing)");
-  cmd->add_option("--seed", o->seed, "trial seed (overrides the scenario's seed)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", o->seed, "trial seed (overrides the scenario's seed)");
   cmd->add_option("--threads", o->threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--set", o->sets, "override a scenario key: --set key=value (repeatable)")
       ->allow_extra_args(false);

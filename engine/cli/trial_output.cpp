@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "engine/atomic_file.h"
 #include "engine/error.h"
@@ -14,6 +15,9 @@ namespace swarmex::cli {
 
 void check_output(const std::string& path, const std::string& option) {
   if (path.empty()) return;
+  if (std::filesystem::is_directory(path)) {
+    throw InputError(option + " " + path, 0, "", "is a directory: give a file name");
+  }
   const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
   if (!std::filesystem::is_directory(dir)) {
     throw InputError(option + " " + path, 0, "", "directory " + dir.string() + " does not exist");
@@ -23,17 +27,19 @@ void check_output(const std::string& path, const std::string& option) {
 void write_trial_outputs(const World& world, std::uint64_t seed, const TrialResult& result,
                          const std::string& out, const std::string& png, double wall_seconds,
                          int threads, const std::string& command) {
+  // both are written before either is moved into place: all or nothing
+  std::optional<AtomicFile> h5_file, png_file;
   if (!out.empty()) {
-    AtomicFile file(out);
-    write_trial_file(file.temp_path(), world, seed, result,
+    h5_file.emplace(out);
+    write_trial_file(h5_file->temp_path(), world, seed, result,
                      make_provenance(wall_seconds, threads, command));
-    file.commit();
   }
   if (!png.empty()) {
-    AtomicFile file(png);
-    render_trial_png(file.temp_path(), world, result);
-    file.commit();
+    png_file.emplace(png);
+    render_trial_png(png_file->temp_path(), world, result);
   }
+  if (h5_file) h5_file->commit();
+  if (png_file) png_file->commit();
 }
 
 void print_summary_line(const World& world, std::uint64_t seed, const TrialResult& result,

@@ -75,7 +75,7 @@ TEST_CASE("a max-range beam frees its path and marks a frontier at its end", "[l
   CHECK(m.frontier_count() == 1);
 }
 
-TEST_CASE("a wall hit marks its end cell WALL; a robot hit leaves it", "[local_map]") {
+TEST_CASE("a wall hit marks its end cell WALL, a robot hit leaves it", "[local_map]") {
   LocalMap m(kGeo);
   OneBeam b;
   b.scan(m, 0.50, kHitWall);  // end point x = 1.01, inside cell 50

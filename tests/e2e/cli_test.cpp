@@ -162,13 +162,22 @@ TEST_CASE("bad input: exit 2, file, line and key named, nothing written", "[e2e]
   CHECK_THAT(missing.output, Catch::Contains("absent.toml"));
   const Outcome no_dir = swarmex_cli("run --quiet --set time_limit_s=1 --out " + dir + "/no/such/dir/x.h5");
   CHECK(no_dir.code == 2);
+  // an image that cannot be written leaves no trial file either
+  fs::create_directories(dir + "/adir");
+  const Outcome png_dir = swarmex_cli("run --quiet --set time_limit_s=1 --out " + dir + "/o.h5 --png " + dir + "/adir");
+  CHECK(png_dir.code == 2);
+  CHECK_FALSE(fs::exists(dir + "/o.h5"));
+  fs::remove(dir + "/adir");
+  const Outcome big_seed = swarmex_cli("run --quiet --seed 99999999999999999999");
+  CHECK(big_seed.code == 2);
+  CHECK_THAT(big_seed.output, Catch::Contains("--seed"));
   const Outcome not_h5 = swarmex_cli("info " + dir + "/corrupt.png");
   CHECK(not_h5.code == 2);
   const Outcome bad_flag = swarmex_cli("run --frobnicate");
   CHECK(bad_flag.code == 2);
 }
 
-TEST_CASE("two runs of one trial differ only under /provenance; h5py reads the file", "[e2e]") {
+TEST_CASE("two runs of one trial differ only under /provenance, and h5py reads the file", "[e2e]") {
   const std::string dir = test::temp_dir("e2e-diff");
   const std::string common = "run --quiet --set time_limit_s=15 --set sharing.mode=range --out ";
   REQUIRE(swarmex_cli(common + dir + "/a.h5 --threads 1").code == 0);

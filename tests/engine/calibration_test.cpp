@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "agents/controllers.h"
+#include "engine/error.h"
 
 using namespace swarmex;
 
@@ -29,4 +30,21 @@ TEST_CASE("calibrated strengths follow the sensor's range", "[calibration]") {
   const Calibration b = calibrate(parse_scenario("[sensor]\nrange_m = 3.0\n", "x"));
   CHECK(b.q_frontier == Approx(a.q_frontier * 9.0 / 4.0).epsilon(0.03));
   CHECK(b.q_wall < a.q_wall);  // more beams reach a wall 1 m away
+}
+
+TEST_CASE("the reference wall is 1 m ahead at any resolution", "[calibration]") {
+  const double deg = std::numbers::pi / 180;
+  double wall = 0;
+  for (int k = -5; k <= 5; ++k) wall += std::pow(std::cos(10 * k * deg), 3);
+  for (const char* res : {"resolution_m=0.03", "resolution_m=0.07"}) {
+    INFO(res);
+    const Calibration c = calibrate(parse_scenario("", "x", {res}));
+    CHECK(c.q_wall == Approx(1.0 / wall).epsilon(1e-6));
+  }
+}
+
+TEST_CASE("a sensor that cannot see the reference configurations is refused", "[calibration][bad-input]") {
+  CHECK_THROWS_AS(calibrate(parse_scenario("", "x", {"sensor.range_m=0.9"})), InputError);
+  CHECK_THROWS_AS(calibrate(parse_scenario("", "x", {"sensor.beams=1", "sensor.first_bearing_deg=180"})),
+                  InputError);
 }

@@ -93,6 +93,10 @@ TEST_CASE("impossible combinations are refused", "[scenario][bad-input]") {
   CHECK(error_of("[control]\njitter_s = 0.2\n").key() == "control.jitter_s");
   CHECK(error_of("[start]\nspacing_m = 0.1\n").key() == "start.spacing_m");
   CHECK(error_of("[start]\nx_m = 11\n").key() == "start.x_m");
+  CHECK(error_of("time_limit_s = 1e7\n").key() == "time_limit_s");
+  CHECK(error_of("[stop]\nsettle_window_s = 1e6\n").key() == "stop.settle_window_s");
+  CHECK(error_of("[sensor]\nrange_m = 100\n").key() == "sensor.range_m");
+  CHECK_THAT(error_of("", {"robots=3\nseed=5"}).what(), Catch::Contains("single value"));
   CHECK(error_of("[physics]\ntick_s = 0.3\n[control]\nperiod_s = 0.6\njitter_s = 0\n").key() ==
         "physics.tick_s");
 }

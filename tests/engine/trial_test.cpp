@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "engine/error.h"
+
 using namespace swarmex;
 
 namespace {
@@ -80,7 +82,7 @@ TEST_CASE("a trial stops at its time limit", "[trial][stop]") {
   CHECK(r.summary.control_steps <= 10 * 51);
 }
 
-TEST_CASE("a robot that cannot turn stalls at the wall and the bumper counts once",
+TEST_CASE("a robot that cannot turn stalls at the wall: every stalled move is a collision",
           "[trial][collisions]") {
   Spec spec = parse_scenario("", "test",
                              {"map=square", "world_size_m=3", "robots=1", "robot.k_rot=0",
@@ -89,15 +91,16 @@ TEST_CASE("a robot that cannot turn stalls at the wall and the bumper counts onc
                               "time_limit_s=60"});
   const World w = prepare_world(spec);
   const TrialResult r = run_trial(w, 1);
-  CHECK(r.summary.collisions == 1);
-  CHECK(r.summary.stalled_ticks > 100);
+  CHECK(r.summary.bumps == 1);
+  CHECK(r.summary.collisions > 100);
+  CHECK(r.robot_collisions[0] == r.summary.collisions);
   const Pose p = r.final_poses[0];
   // stopped short of the 0.1 m boundary wall at x = 2.9
   CHECK(p.x <= 2.9 - 0.06);
   CHECK(p.x > 2.9 - 0.06 - 0.0126);
 }
 
-TEST_CASE("different seeds give different trials; the same seed the same", "[trial]") {
+TEST_CASE("different seeds give different trials, the same seed the same", "[trial]") {
   const World w = world_of({"time_limit_s=20", "robots=3"});
   const TrialResult a = run_trial(w, 1), b = run_trial(w, 1), c = run_trial(w, 2);
   CHECK(a.summary.digest == b.summary.digest);
@@ -105,7 +108,7 @@ TEST_CASE("different seeds give different trials; the same seed the same", "[tri
   CHECK(a.summary.digest != c.summary.digest);
 }
 
-TEST_CASE("range sharing counts messages and bytes; global sharing one map", "[trial][sharing]") {
+TEST_CASE("range sharing counts messages and bytes, global sharing one map", "[trial][sharing]") {
   const World none = world_of({"time_limit_s=20", "stop.when_settled=false"});
   const World range = world_of({"time_limit_s=20", "sharing.mode=range", "sharing.range_m=3"});
   const World global = world_of({"time_limit_s=20", "sharing.mode=global"});
@@ -115,4 +118,50 @@ TEST_CASE("range sharing counts messages and bytes; global sharing one map", "[t
   CHECK(rr.summary.bytes > rr.summary.messages * 8);
   CHECK(rg.summary.messages == rg.summary.control_steps);
   CHECK(rn.summary.digest != rr.summary.digest);
+}
+
+TEST_CASE("the 1, 2, 5 and 10 robot starts are prefixes of one list", "[trial][start]") {
+  const World ten = world_of({"robots=10"});
+  for (int n : {1, 2, 5}) {
+    const World w = world_of({"robots=" + std::to_string(n)});
+    REQUIRE(static_cast<int>(w.start.size()) == n);
+    for (int i = 0; i < n; ++i) {
+      CHECK(w.start[i].x == ten.start[i].x);
+      CHECK(w.start[i].y == ten.start[i].y);
+    }
+  }
+  // clustered in the bottom-left corner, clear of each other
+  for (const Pose& p : ten.start) {
+    CHECK(p.x < 1.5);
+    CHECK(p.y < 1.5);
+  }
+}
+
+TEST_CASE("rate40 holds the final coverage when a trial stops before 40 s", "[trial][metrics]") {
+  std::vector<double> c;
+  for (int k = 0; k <= 200; ++k) c.push_back(0.001 * k);  // 2 pp/s for 10 s, then it stops
+  TrialSummary held, full;
+  summarise_coverage(c, 0.05, held);
+  while (c.size() <= 800) c.push_back(c.back());
+  summarise_coverage(c, 0.05, full);
+  CHECK(held.rate40 == Approx(full.rate40).epsilon(1e-12));
+  CHECK(held.rate40 < 2.0);
+}
+
+TEST_CASE("two robots driving into each other both stall", "[trial][collisions]") {
+  Spec spec = parse_scenario("", "test",
+                             {"map=square", "world_size_m=3", "robots=2", "robot.k_rot=0",
+                              "start.heading_deg=0", "start.jitter_deg=0", "start.jitter_m=0",
+                              "start.x_m=1.2", "start.y_m=1.5", "start.spacing_m=0.6",
+                              "stop.when_explored=false", "stop.when_settled=false",
+                              "time_limit_s=20"});
+  World w = prepare_world(spec);
+  REQUIRE(w.start[1].x == Approx(1.8));
+  w.start[1].theta = std::numbers::pi;  // face each other
+  const TrialResult r = run_trial(w, 1);
+  CHECK(r.robot_collisions[0] > 0);
+  CHECK(r.robot_collisions[1] > 0);
+  const double gap = r.final_poses[1].x - r.final_poses[0].x;
+  CHECK(gap >= 0.12);         // never overlapping
+  CHECK(gap < 0.12 + 0.03);   // stopped on contact
 }
