@@ -74,9 +74,11 @@ add_executable(swarmex
   engine/cli/map_command.cpp
   engine/cli/study_command.cpp
   engine/cli/replay_command.cpp
+  engine/cli/report_command.cpp
   engine/cli/trial_output.cpp)
 target_link_libraries(swarmex PRIVATE swarmex_engine CLI11::CLI11 spdlog::spdlog)
 set_target_properties(swarmex PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_compile_definitions(swarmex PRIVATE SWARMEX_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")
 
 option(SWARMEX_BUILD_TESTS "Build the Catch2 test suite" ON)
 if(SWARMEX_BUILD_TESTS)

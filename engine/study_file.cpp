@@ -99,6 +99,10 @@ StudyFileWriter::StudyFileWriter(const std::string& path, const StudyPlan& plan,
   std::map<std::uint64_t, int> map_of_hash;
   std::vector<int> map_index(plan.configs.size());
   for (std::size_t c = 0; c < plan.configs.size(); ++c) {
+    if (maps.empty() || maps[c] == nullptr) {  // a snapshot without maps
+      map_index[c] = -1;
+      continue;
+    }
     const OccupancyGrid& g = *maps[c];
     const GridGeometry& geo = g.geometry();
     std::uint64_t h = XXH3_64bits(g.cells().data(), g.cells().size());
@@ -128,8 +132,10 @@ StudyFileWriter::StudyFileWriter(const std::string& path, const StudyPlan& plan,
     h5::set_attr(g.id(), "seconds", static_cast<std::int64_t>(c.seconds));
     for (const auto& [k, v] : c.settings) h5::set_attr(g.id(), "axis:" + k, v);
     h5::write_string(g.id(), "scenario", c.scenario);
-    h5::hard_link(root, "/maps/" + group_name(map_index[c.id], plan.configs.size()),
-                  "/configs/" + name + "/map");
+    if (map_index[c.id] >= 0) {
+      h5::hard_link(root, "/maps/" + group_name(map_index[c.id], plan.configs.size()),
+                    "/configs/" + name + "/map");
+    }
     Impl::Sets s;
     s.done = h5::create_dataset<std::uint8_t>(g.id(), "done", {T}, 4096, 0);
     s.seed = h5::create_dataset<std::uint64_t>(g.id(), "seed", {T}, 4096, 0);

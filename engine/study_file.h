@@ -17,7 +17,8 @@ class StudyFileWriter {
  public:
   /// Creates the file with every dataset sized for the whole plan; rows not
   /// yet written read as not done (NaN, 0). maps[c] is configuration c's
-  /// ground truth (configurations with equal maps share one dataset).
+  /// ground truth (configurations with equal maps share one dataset); with
+  /// no maps the file is a snapshot for analysis, not for replays.
   StudyFileWriter(const std::string& path, const StudyPlan& plan,
                   const std::vector<const OccupancyGrid*>& maps, const Provenance& provenance);
   ~StudyFileWriter();

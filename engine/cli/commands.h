@@ -20,5 +20,6 @@ Action add_map_command(CLI::App& app);
 Action add_study_command(CLI::App& app);
 Action add_merge_command(CLI::App& app);
 Action add_replay_command(CLI::App& app);
+Action add_report_command(CLI::App& app);
 
 }  // namespace swarmex::cli

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   actions["study"] = add_study_command(app);
   actions["merge"] = add_merge_command(app);
   actions["replay"] = add_replay_command(app);
+  actions["report"] = add_report_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

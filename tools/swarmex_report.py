@@ -1,0 +1,916 @@
+#!/usr/bin/python3
+"""swarmex report: statistics and figures from a swarmex study file.
+
+    /usr/bin/python3 tools/swarmex_report.py STUDY.h5 --out DIR [--planned-note TEXT]
+
+Reads a study file (docs/hdf5-schema.md, "Study file") and writes into DIR
+
+    report.md, report.html   the same report; the HTML has the figures inline
+    report.json              the key numbers, for scripts and tests
+    figures/coverage_<map>.png|svg        coverage against time, mean and 95 % band
+    figures/distributions_<map>.png|svg   t90 and final coverage per configuration
+
+Only trials with done == 1 count; a partial study (still running or
+interrupted) is reported on its finished trials, with the missing counts.
+Everything is deterministic given the file: configurations in id order,
+fixed bootstrap seeds, figures without timestamps.
+
+Exit status: 0 success; 2 the file is not a swarmex study (or it has no
+finished trial); 1 any other failure.
+
+Needs Debian's /usr/bin/python3 with numpy, h5py, matplotlib and scipy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import base64
+import html
+import io
+import json
+import math
+import os
+import re
+import sys
+import tomllib
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import swarmex_stats as S  # noqa: E402
+
+LEVEL = 0.95
+ALPHA = 0.05
+N_BOOT = 5000
+
+STOP_NAMES = {0: "explored", 1: "settled", 2: "time_limit"}
+
+# metrics compared between configurations: key, title, unit shown, scale from
+# the file's unit to the shown one, digits, the half-width target (file units)
+METRICS = [
+    dict(key="final_coverage", title="final coverage", unit="pp", shown="%", scale=100.0, digits=3,
+         target=0.01, target_text="1 pp (0.01 of coverage)"),
+    dict(key="t90_s", title="t90", unit="s", shown="s", scale=1.0, digits=1,
+         target=5.0, target_text="5 s"),
+    dict(key="rate40", title="rate40", unit="pp/s", shown="pp/s", scale=1.0, digits=3,
+         target=0.025, target_text="0.025 pp/s (1 pp of coverage over the 40 s window)"),
+]
+
+
+class StudyError(Exception):
+    """The input is not a usable swarmex study (exit status 2)."""
+
+
+# --------------------------------------------------------------------------
+# reading
+
+
+@dataclass
+class Config:
+    id: int
+    group: str
+    label: str
+    map_label: str
+    planned: int
+    seconds: int
+    axis_attrs: dict          # "sharing.mode" -> "'range'" (TOML text as stored)
+    time_limit_s: float
+    data: dict = field(default_factory=dict)   # done rows only
+    coverage: Optional[np.ndarray] = None      # [done, seconds]
+    n_done: int = 0
+
+    @property
+    def n_missing(self) -> int:
+        return self.planned - self.n_done
+
+    @property
+    def short(self) -> str:
+        """The label without its map part."""
+        p = self.map_label + "/"
+        return self.label[len(p):] if self.label.startswith(p) else self.label
+
+
+@dataclass
+class Study:
+    path: str
+    attrs: dict
+    axes: list
+    study_text: str
+    configs: list
+    axis_values: dict = field(default_factory=dict)   # axis -> [config.id -> pick index]
+    axis_display: dict = field(default_factory=dict)  # axis -> {config id: text}
+    axis_grouping: str = ""
+
+
+def _s(v) -> str:
+    if isinstance(v, bytes):
+        return v.decode("utf-8", "replace")
+    if isinstance(v, np.ndarray) and v.shape == ():
+        return _s(v[()])
+    return str(v)
+
+
+def _i(v) -> int:
+    return int(np.asarray(v).ravel()[0])
+
+
+def _toml_plain(text: str) -> str:
+    """A stored TOML value as plain text: 'caves' -> caves, 10 -> 10."""
+    t = text.strip()
+    if len(t) >= 2 and t[0] == t[-1] and t[0] in "'\"":
+        return t[1:-1]
+    return t
+
+
+FLOAT_FIELDS = ["final_coverage", "t50_s", "t90_s", "t99_s", "rate40", "settle_time_s", "stop_time_s"]
+INT_FIELDS = ["collisions", "bumps", "control_steps", "messages", "bytes"]
+REQUIRED = ["done", "final_coverage", "t90_s", "rate40", "settle_time_s", "stop_reason", "coverage"]
+
+
+def _open_h5(path):
+    import h5py
+    try:
+        return h5py.File(path, "r", locking=False)
+    except TypeError:  # h5py without the locking argument
+        return h5py.File(path, "r")
+
+
+def load_study(path: str) -> Study:
+    import h5py
+    if not os.path.exists(path):
+        raise StudyError(f"{path}: no such file")
+    if not h5py.is_hdf5(path):
+        raise StudyError(f"{path}: not an HDF5 file, so not a swarmex study")
+    try:
+        f = _open_h5(path)
+    except OSError as e:
+        raise StudyError(f"{path}: cannot open as HDF5 ({e})")
+    with f:
+        fmt = _s(f.attrs.get("format", ""))
+        if fmt != "swarmex-study":
+            what = "a trial file (swarmex run --out)" if fmt == "swarmex-trial" else \
+                f"format '{fmt}'" if fmt else "no 'format' attribute"
+            raise StudyError(f"{path}: not a swarmex study ({what}); "
+                             "swarmex report needs a file from swarmex study or swarmex merge")
+        if "configs" not in f:
+            raise StudyError(f"{path}: a swarmex study without /configs")
+        attrs = {k: (_s(v) if isinstance(v, (bytes, str)) else np.asarray(v).ravel()[0].item())
+                 for k, v in f.attrs.items()}
+        axes = [a for a in _s(f["axes"][()]).split("\n") if a.strip()] if "axes" in f else []
+        study_text = _s(f["study"][()]) if "study" in f else ""
+        configs = []
+        for name, g in f["configs"].items():
+            if not isinstance(g, h5py.Group):
+                continue
+            missing = [k for k in REQUIRED if k not in g]
+            if missing:
+                raise StudyError(f"{path}: /configs/{name} lacks {', '.join(missing)}; not a swarmex study "
+                                 "of this format version")
+            ga = g.attrs
+            done = g["done"][:] == 1
+            seconds = _i(ga["seconds"]) if "seconds" in ga else int(g["coverage"].shape[1])
+            limit = float(seconds - 1)
+            if "scenario" in g:
+                try:
+                    limit = float(tomllib.loads(_s(g["scenario"][()])).get("time_limit_s", limit))
+                except (tomllib.TOMLDecodeError, TypeError, ValueError):
+                    pass
+            c = Config(
+                id=_i(ga["id"]) if "id" in ga else int(name),
+                group=name,
+                label=_s(ga.get("label", name)),
+                map_label=_s(ga.get("map_label", "map")),
+                planned=_i(ga["trials_planned"]) if "trials_planned" in ga else int(done.size),
+                seconds=seconds,
+                axis_attrs={k[5:]: _s(v) for k, v in ga.items() if k.startswith("axis:")},
+                time_limit_s=limit,
+            )
+            for k in FLOAT_FIELDS + INT_FIELDS + ["stop_reason"]:
+                if k in g:
+                    c.data[k] = g[k][:][done]
+            c.coverage = g["coverage"][:][done, :] if done.any() else np.zeros((0, seconds))
+            c.n_done = int(done.sum())
+            configs.append(c)
+    configs.sort(key=lambda c: c.id)
+    if not configs:
+        raise StudyError(f"{path}: a swarmex study with no configurations")
+    st = Study(path=path, attrs=attrs, axes=axes, study_text=study_text, configs=configs)
+    if sum(c.n_done for c in configs) == 0:
+        raise StudyError(f"{path}: no finished trials yet (0 of {sum(c.planned for c in configs)} done); "
+                         "nothing to report")
+    resolve_axes(st)
+    return st
+
+
+# --------------------------------------------------------------------------
+# axes: which configurations differ only on one axis
+
+
+def _flatten_axes(t: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in t.items():
+        name = prefix + k
+        if isinstance(v, dict):
+            out.update(_flatten_axes(v, name + "."))
+        elif isinstance(v, list):
+            out[name] = v
+    return out
+
+
+LABEL_PART = {"map": 0, "robots": 1, "controller": 2, "sharing": 3, "sharing.mode": 3, "sharing.range_m": 3}
+
+
+def resolve_axes(st: Study) -> None:
+    """Finds, per swept axis, each configuration's value (an index) and its display text.
+
+    Primary: the study text's [axes] gives the number of values of each axis;
+    configuration ids are the product in /axes order, last axis fastest, so
+    an id decodes to one value index per axis (mixed radix). Fallback (the
+    study text unreadable or inconsistent): the configuration's axis:KEY
+    attributes, KEY equal to the axis or under it (sharing -> sharing.mode,
+    sharing.range_m).
+    """
+    ids = [c.id for c in st.configs]
+    counts = None
+    try:
+        flat = _flatten_axes(tomllib.loads(st.study_text).get("axes", {}))
+        if st.axes and all(a in flat for a in st.axes):
+            counts = [len(flat[a]) for a in st.axes]
+            total = int(np.prod(counts))
+            if total != int(st.attrs.get("configs", len(ids))) or sorted(ids) != list(range(total)):
+                counts = None
+    except (tomllib.TOMLDecodeError, AttributeError, TypeError):
+        counts = None
+
+    if counts is not None:
+        st.axis_grouping = "configuration ids decoded in the product order of the study's [axes]"
+        for ai, a in enumerate(st.axes):
+            stride = int(np.prod(counts[ai + 1:])) if ai + 1 < len(counts) else 1
+            st.axis_values[a] = {c.id: (c.id // stride) % counts[ai] for c in st.configs}
+    else:
+        st.axis_grouping = "the configurations' axis:* attributes (study text unusable)"
+        for a in st.axes:
+            seen = {}
+            vals = {}
+            for c in st.configs:
+                mine = tuple(sorted((k, v) for k, v in c.axis_attrs.items()
+                                    if k == a or k.startswith(a + ".")))
+                vals[c.id] = seen.setdefault(mine, len(seen))
+            st.axis_values[a] = vals
+
+    for a in st.axes:
+        disp = {}
+        for c in st.configs:
+            parts = c.label.split("/")
+            text = None
+            if a in LABEL_PART and len(parts) > LABEL_PART[a]:
+                text = parts[LABEL_PART[a]]
+            else:
+                hit = [p for p in parts if p.startswith(a + "=")]
+                if hit:
+                    text = hit[0][len(a) + 1:]
+            if text is None:
+                own = [(k, v) for k, v in sorted(c.axis_attrs.items()) if k == a or k.startswith(a + ".")]
+                text = ", ".join(_toml_plain(v) if k == a else f"{k[len(a) + 1:]}={_toml_plain(v)}"
+                                 for k, v in own) or f"#{st.axis_values[a][c.id]}"
+            disp[c.id] = text
+        st.axis_display[a] = disp
+
+
+def axis_groups(st: Study, axis: str):
+    """Groups of configurations equal on every axis but ``axis``, sorted by that axis' value."""
+    others = [a for a in st.axes if a != axis]
+    groups = {}
+    for c in st.configs:
+        key = tuple(st.axis_values[o][c.id] for o in others)
+        groups.setdefault(key, []).append(c)
+    out = []
+    for key in sorted(groups):
+        members = sorted(groups[key], key=lambda c: (st.axis_values[axis][c.id], c.id))
+        fixed = " / ".join(st.axis_display[o][members[0].id] for o in others) or "-"
+        out.append((fixed, members))
+    return others, out
+
+
+# --------------------------------------------------------------------------
+# statistics per configuration and per comparison
+
+
+def _nan_none(v):
+    if v is None:
+        return None
+    if isinstance(v, (float, np.floating)):
+        v = float(v)
+        return v if math.isfinite(v) else None
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    return v
+
+
+def config_stats(c: Config) -> dict:
+    d = c.data
+    fc = S.mean_ci(d["final_coverage"], LEVEL)
+    t90 = S.mean_ci(d["t90_s"], LEVEL)
+    r40 = S.mean_ci(d["rate40"], LEVEL)
+    sr = d["stop_reason"]
+    settle = d["settle_time_s"]
+    settled = np.isfinite(settle)
+    stc = S.mean_ci(settle, LEVEL)
+    return dict(
+        id=c.id, group=c.group, label=c.label, map_label=c.map_label, short_label=c.short,
+        axis={k: _toml_plain(v) for k, v in sorted(c.axis_attrs.items())},
+        n_planned=c.planned, n_done=c.n_done, n_missing=c.n_missing,
+        time_limit_s=c.time_limit_s,
+        final_coverage=dict(mean=fc.mean, lo=fc.lo, hi=fc.hi, n=fc.n),
+        t90_s=dict(mean=t90.mean, lo=t90.lo, hi=t90.hi, n_reached=t90.n, n=c.n_done),
+        rate40=dict(mean=r40.mean, lo=r40.lo, hi=r40.hi, n=r40.n),
+        stop_reasons={name: int((sr == k).sum()) for k, name in STOP_NAMES.items()},
+        settled=dict(n=int(settled.sum()), fraction=(settled.sum() / c.n_done) if c.n_done else math.nan,
+                     mean_settle_time_s=stc.mean, lo=stc.lo, hi=stc.hi),
+    )
+
+
+def metric_samples(c: Config, key: str):
+    """(values for means, values for rank tests) of one metric over the done trials.
+
+    t90: means over the trials that reached 90 %; rank tests with "never
+    reached" censored at +inf (later than the time limit, worse than any
+    reached time). Other metrics: the same array for both.
+    """
+    v = c.data[key]
+    if key == "t90_s":
+        return v[np.isfinite(v)], S.censor_never_reached(v)
+    return v, v
+
+
+def compare(st: Study, n_boot: int = N_BOOT) -> list:
+    """Every pairwise comparison, per axis and metric, with Holm over each (axis, metric) family."""
+    out = []
+    for ai, axis in enumerate(st.axes):
+        others, groups = axis_groups(st, axis)
+        for mi, m in enumerate(METRICS):
+            family = []
+            for fixed, members in groups:
+                for j in range(len(members)):
+                    for i in range(j):
+                        b, a = members[i], members[j]   # a: the later value, b: the earlier (baseline)
+                        am, ar = metric_samples(a, m["key"])
+                        bm, br = metric_samples(b, m["key"])
+                        seed = [S.BOOTSTRAP_SEED, mi, a.id, b.id]
+                        diff, lo, hi = S.bootstrap_diff_ci(am, bm, n_boot=n_boot, level=LEVEL, seed=seed)
+                        mw = S.mann_whitney(ar, br)
+                        cd = S.cliffs_delta(ar, br)
+                        rq = S.required_n(am, bm, level=LEVEL, half_width=m["target"])
+                        family.append(dict(
+                            axis=axis, metric=m["key"], fixed=fixed, held_axes=others,
+                            a=a.id, b=b.id, a_label=a.label, b_label=b.label,
+                            a_value=st.axis_display[axis][a.id], b_value=st.axis_display[axis][b.id],
+                            n_a=int(np.size(am)), n_b=int(np.size(bm)),
+                            n_a_rank=int(np.size(ar)), n_b_rank=int(np.size(br)),
+                            diff=diff, ci_lo=lo, ci_hi=hi, U=mw.u, p=mw.p,
+                            test=S.mann_whitney_method(int(np.size(ar)), int(np.size(br))),
+                            delta=cd.delta, magnitude=cd.magnitude,
+                            n_required=dict(ci_excludes_zero=rq.exclude_zero, half_width=rq.half_width,
+                                            half_width_target=m["target"]),
+                            bootstrap_seed=seed))
+            ph = S.holm([c["p"] for c in family])
+            for c, p in zip(family, ph):
+                c["p_holm"] = p
+                c["significant"] = bool(not math.isnan(p) and p < ALPHA)
+            out.extend(family)
+    return out
+
+
+# --------------------------------------------------------------------------
+# figures
+
+OKABE_ITO = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442"]
+DASHES = ["-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)), (0, (8, 2)), (0, (1, 3)), (0, (3, 1, 3, 3))]
+
+
+def _mpl():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    matplotlib.rcParams.update({
+        "font.size": 9.5, "axes.titlesize": 10.5, "axes.labelsize": 10, "legend.fontsize": 9,
+        "xtick.labelsize": 9, "ytick.labelsize": 9, "lines.linewidth": 1.8,
+        "axes.grid": True, "grid.alpha": 0.3, "grid.linewidth": 0.6,
+        "svg.hashsalt": "swarmex-report", "svg.fonttype": "path",
+        "font.family": "DejaVu Sans", "savefig.dpi": 200, "figure.dpi": 100,
+    })
+    return plt
+
+
+def _styles(st: Study, members: list):
+    """(colour, line style) per configuration of one figure.
+
+    With two or more axes varying inside the figure, the last of them (if it
+    has at most 8 values) sets the line style and the others the colour;
+    otherwise each curve gets its own colour and line style.
+    """
+    varying = [a for a in st.axes if len({st.axis_values[a][c.id] for c in members}) > 1]
+    out = {}
+    if len(varying) >= 2 and len({st.axis_values[varying[-1]][c.id] for c in members}) <= len(DASHES):
+        last = varying[-1]
+        rest = varying[:-1]
+        colour_keys = sorted({tuple(st.axis_values[a][c.id] for a in rest) for c in members})
+        style_keys = sorted({st.axis_values[last][c.id] for c in members})
+        for c in members:
+            ci = colour_keys.index(tuple(st.axis_values[a][c.id] for a in rest))
+            si = style_keys.index(st.axis_values[last][c.id])
+            out[c.id] = (_colour(ci), DASHES[si])
+    else:
+        for k, c in enumerate(members):
+            out[c.id] = (_colour(k), DASHES[k % len(DASHES)])
+    return out
+
+
+def _colour(k: int):
+    if k < len(OKABE_ITO):
+        return OKABE_ITO[k]
+    import matplotlib
+    return matplotlib.colormaps["tab20"](k % 20)
+
+
+def _save(fig, outdir: str, stem: str) -> dict:
+    os.makedirs(os.path.join(outdir, "figures"), exist_ok=True)
+    png = os.path.join("figures", stem + ".png")
+    svg = os.path.join("figures", stem + ".svg")
+    fig.savefig(os.path.join(outdir, png), format="png", metadata={"Software": None})
+    fig.savefig(os.path.join(outdir, svg), format="svg", metadata={"Date": None, "Creator": None})
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, metadata={"Software": None})
+    import matplotlib.pyplot as plt
+    plt.close(fig)
+    return dict(png=png, svg=svg, inline_png=base64.b64encode(buf.getvalue()).decode("ascii"))
+
+
+def _safe(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("._") or "map"
+
+
+def maps_of(st: Study):
+    """[(map_label, file stem, configurations)] in order of first configuration id."""
+    order = []
+    for c in st.configs:
+        if c.map_label not in order:
+            order.append(c.map_label)
+    stems = {}
+    out = []
+    for m in order:
+        s = _safe(m)
+        if s in stems.values():
+            s = f"{s}_{len(stems)}"
+        stems[m] = s
+        out.append((m, s, [c for c in st.configs if c.map_label == m]))
+    return out
+
+
+def coverage_figure(st: Study, map_label: str, members: list, outdir: str, stem: str) -> dict:
+    plt = _mpl()
+    ncol = 2 if len(members) > 3 else 1
+    rows = -(-len(members) // ncol)
+    fig, ax = plt.subplots(figsize=(7.0, 3.9 + 0.2 * rows), layout="constrained")
+    styles = _styles(st, members)
+    tmax = 0
+    for c in members:
+        col, ls = styles[c.id]
+        if c.n_done == 0:
+            ax.plot([], [], color=col, linestyle=ls, label=f"{c.short} (no trials done)")
+            continue
+        cov = c.coverage * 100.0
+        t = np.arange(cov.shape[1], dtype=float)
+        tmax = max(tmax, t[-1])
+        m, lo, hi = S.mean_ci_columns(cov, LEVEL)
+        ax.plot(t, m, color=col, linestyle=ls, label=f"{c.short} (n={c.n_done})")
+        if c.n_done > 1:
+            ax.fill_between(t, np.clip(lo, 0, 100), np.clip(hi, 0, 100), color=col, alpha=0.18, linewidth=0)
+    ax.set_xlim(0, tmax if tmax > 0 else 1)
+    ax.set_ylim(0, 101)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("coverage (% of reachable free cells)")
+    ax.set_title(f"Coverage against time, map {map_label}: mean and 95% confidence band")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), frameon=False, ncols=ncol,
+              handlelength=3.2, title=_legend_title(st, members), title_fontsize=9)
+    return _save(fig, outdir, f"coverage_{stem}")
+
+
+def _legend_title(st: Study, members: list) -> str:
+    parts = ["robots", "controller", "sharing"] + [a for a in st.axes if a not in LABEL_PART]
+    return "configuration (" + "/".join(parts) + ")"
+
+
+def distribution_figure(st: Study, map_label: str, members: list, outdir: str, stem: str) -> dict:
+    plt = _mpl()
+    k = len(members)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(7.0, 1.2 + 0.36 * k), sharey=True, layout="constrained")
+    pos = np.arange(k)[::-1] + 1.0   # first configuration on top
+    box = dict(vert=False, widths=0.6, patch_artist=True, showmeans=True,
+               medianprops=dict(color="black", linewidth=1.6),
+               meanprops=dict(marker="D", markerfacecolor="white", markeredgecolor="black", markersize=4),
+               flierprops=dict(marker="o", markersize=2.5, markerfacecolor="none", alpha=0.6),
+               boxprops=dict(facecolor="#cfe3f3", linewidth=1.0), whiskerprops=dict(linewidth=1.0),
+               capprops=dict(linewidth=1.0))
+    t90 = [c.data["t90_s"][np.isfinite(c.data["t90_s"])] for c in members]
+    limit = max(c.time_limit_s for c in members)
+    have = [i for i, v in enumerate(t90) if v.size]
+    if have:
+        a1.boxplot([t90[i] for i in have], positions=pos[have], **box)
+    for i, c in enumerate(members):
+        txt = "no trials done" if c.n_done == 0 else f"{t90[i].size}/{c.n_done} reached"
+        a1.text(0.98, pos[i], txt, transform=a1.get_yaxis_transform(), va="center", ha="right", fontsize=9,
+                bbox=dict(boxstyle="round,pad=0.15", facecolor="white", edgecolor="none", alpha=0.85))
+    a1.set_xlim(0, limit)
+    a1.set_xlabel("t90: time to 90% coverage (s)")
+    a1.set_title("t90 of the trials that reached 90%", fontsize=9.5)
+    fc = [c.data["final_coverage"] * 100.0 for c in members]
+    have = [i for i, v in enumerate(fc) if v.size]
+    if have:
+        a2.boxplot([fc[i] for i in have], positions=pos[have], **box)
+    a2.set_xlim(0, 102)
+    a2.set_xlabel("final coverage (%)")
+    a2.set_title("final coverage, all done trials", fontsize=9.5)
+    a1.set_yticks(pos, [f"{c.short}" for c in members])
+    a1.set_ylim(0.4, k + 0.6)
+    a1.grid(axis="y", visible=False)
+    a2.grid(axis="y", visible=False)
+    fig.suptitle(f"Map {map_label}: distributions per configuration (box: quartiles, line: median, "
+                 f"\u25c7: mean)", fontsize=10)
+    return _save(fig, outdir, f"distributions_{stem}")
+
+
+# --------------------------------------------------------------------------
+# document: a list of blocks rendered as Markdown and as HTML
+
+
+def fnum(v, digits=2):
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    return f"{v:.{digits}f}"
+
+
+def fci(mean, lo, hi, digits=2, scale=1.0):
+    if mean is None or not math.isfinite(mean):
+        return "-"
+    if lo is None or not math.isfinite(lo):
+        return f"{mean * scale:.{digits}f}"
+    return f"{mean * scale:.{digits}f} [{lo * scale:.{digits}f}, {hi * scale:.{digits}f}]"
+
+
+def fp(p):
+    if p is None or not math.isfinite(p):
+        return "-"
+    if p == 0:
+        return "<1e-300"
+    return f"{p:.1e}" if p < 0.001 else f"{p:.3f}"
+
+
+def fu(u):
+    if u is None or not math.isfinite(u):
+        return "-"
+    return f"{int(u)}" if float(u).is_integer() else f"{u:.1f}"
+
+
+def fn(n):
+    return "-" if n is None else str(n)
+
+
+class Doc:
+    def __init__(self):
+        self.blocks = []
+
+    def h(self, level, text, anchor=None):
+        self.blocks.append(("h", level, text, anchor))
+
+    def p(self, text):
+        self.blocks.append(("p", text))
+
+    def ul(self, items):
+        self.blocks.append(("ul", list(items)))
+
+    def table(self, head, rows, align=None):
+        self.blocks.append(("table", head, rows, align or ["l"] + ["r"] * (len(head) - 1)))
+
+    def fig(self, f, caption):
+        self.blocks.append(("fig", f, caption))
+
+    # ---- Markdown
+    def markdown(self) -> str:
+        out = []
+        for b in self.blocks:
+            if b[0] == "h":
+                out.append("#" * b[1] + " " + b[2])
+            elif b[0] == "p":
+                out.append(b[1])
+            elif b[0] == "ul":
+                out.append("\n".join("- " + x for x in b[1]))
+            elif b[0] == "table":
+                _, head, rows, align = b
+                cell = lambda x: str(x).replace("|", "\\|")  # noqa: E731
+                lines = ["| " + " | ".join(cell(x) for x in head) + " |",
+                         "|" + "|".join(":---" if a == "l" else "---:" for a in align) + "|"]
+                lines += ["| " + " | ".join(cell(x) for x in r) + " |" for r in rows]
+                out.append("\n".join(lines))
+            elif b[0] == "fig":
+                f, cap = b[1], b[2]
+                out.append(f"![{cap}]({f['png']})\n\n*{cap}* (SVG: [{f['svg']}]({f['svg']}))")
+        return "\n\n".join(out) + "\n"
+
+    # ---- HTML
+    @staticmethod
+    def _inline(text: str) -> str:
+        t = html.escape(text, quote=False)
+        t = re.sub(r"`([^`]+)`", r"<code>\1</code>", t)
+        t = re.sub(r"\*\*([^*]+)\*\*", r"<strong>\1</strong>", t)
+        t = re.sub(r"(?<![\w*])\*([^*]+)\*(?![\w*])", r"<em>\1</em>", t)
+        t = re.sub(r"\[([^\]]+)\]\(([^)\s]+)\)", r'<a href="\2">\1</a>', t)
+        return t
+
+    def html(self, title: str) -> str:
+        css = ("body{font-family:DejaVu Sans,Helvetica,Arial,sans-serif;max-width:75em;margin:2em auto;"
+               "padding:0 1em;line-height:1.4;color:#111}table{border-collapse:collapse;margin:0.6em 0;"
+               "font-size:0.88em}th,td{border:1px solid #bbb;padding:0.2em 0.45em}th{background:#eee}"
+               "td.r,th.r{text-align:right}td.l,th.l{text-align:left}tr:nth-child(even) td{background:#f7f7f7}"
+               "figure{margin:1em 0}figure img{max-width:100%;height:auto}figcaption{font-style:italic;"
+               "font-size:0.9em}code{background:#f2f2f2;padding:0 0.2em}")
+        out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
+               f"<title>{html.escape(title)}</title><style>{css}</style></head><body>"]
+        for b in self.blocks:
+            if b[0] == "h":
+                anchor = f' id="{b[3]}"' if b[3] else ""
+                out.append(f"<h{b[1]}{anchor}>{self._inline(b[2])}</h{b[1]}>")
+            elif b[0] == "p":
+                out.append(f"<p>{self._inline(b[1])}</p>")
+            elif b[0] == "ul":
+                out.append("<ul>" + "".join(f"<li>{self._inline(x)}</li>" for x in b[1]) + "</ul>")
+            elif b[0] == "table":
+                _, head, rows, align = b
+                s = ["<table><thead><tr>" + "".join(f'<th class="{a}">{self._inline(str(x))}</th>'
+                                                   for x, a in zip(head, align)) + "</tr></thead><tbody>"]
+                for r in rows:
+                    s.append("<tr>" + "".join(f'<td class="{a}">{self._inline(str(x))}</td>'
+                                              for x, a in zip(r, align)) + "</tr>")
+                s.append("</tbody></table>")
+                out.append("\n".join(s))
+            elif b[0] == "fig":
+                f, cap = b[1], b[2]
+                out.append(f'<figure><img alt="{html.escape(cap)}" src="data:image/png;base64,{f["inline_png"]}">'
+                           f'<figcaption>{self._inline(cap)} (files: <a href="{f["png"]}">PNG</a>, '
+                           f'<a href="{f["svg"]}">SVG</a>)</figcaption></figure>')
+        out.append("</body></html>")
+        return "\n".join(out) + "\n"
+
+
+# --------------------------------------------------------------------------
+# the report
+
+
+def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT) -> dict:
+    cs = [config_stats(c) for c in st.configs]
+    by_id = {c["id"]: c for c in cs}
+    comps = compare(st, n_boot=n_boot)
+    planned = sum(c.planned for c in st.configs)
+    done = sum(c.n_done for c in st.configs)
+    missing = planned - done
+    maps = maps_of(st)
+    journal = os.path.exists(st.path + ".journal")
+
+    d = Doc()
+    name = os.path.basename(st.path)
+    d.h(1, f"Study report: {name}")
+    info = [f"study file: `{st.path}`",
+            f"engine version: {st.attrs.get('engine_version', '?')}, format version "
+            f"{st.attrs.get('format_version', '?')}, study seed {st.attrs.get('study_seed', '?')}",
+            f"configurations: {len(st.configs)}; swept axes: " +
+            (", ".join(f"`{a}` ({len(set(st.axis_values[a].values()))} values)" for a in st.axes) or "none"),
+            f"trials: {planned} planned, {done} done, **{missing} missing**" if missing else
+            f"trials: {planned} planned, {done} done, none missing"]
+    d.ul(info)
+    if note:
+        d.p(f"**Note:** {note}")
+    if journal:
+        d.p(f"**A journal (`{name}.journal`) lies beside the file: the study is still running or was "
+            "interrupted. This report covers the trials finished in the HDF5 file.**")
+    if missing:
+        d.p(f"**This study is partial: {missing} of {planned} trials ({100.0 * missing / planned:.1f}%) are "
+            "missing.** Everything below is computed on the finished trials only; see "
+            "[Missing trials](#missing-trials).")
+    d.p("Only trials with `done = 1` count. Intervals are 95%: Student's t for means, percentile bootstrap "
+        f"({n_boot} resamples, fixed seeds) for differences. Coverage is the percentage of the reachable free "
+        "cells; rate40 is the least-squares slope of coverage (percentage points per second) over the first 40 s; "
+        "t90 is the first time coverage reached 90%.")
+
+    d.h(2, "Configurations")
+    d.table(["id", "label", "map", "planned", "done", "missing"],
+            [[c.id, c.label, c.map_label, c.planned, c.n_done, c.n_missing] for c in st.configs],
+            ["r", "l", "l", "r", "r", "r"])
+
+    d.h(2, "Results per configuration")
+    d.p("Mean [95% CI]. t90 is averaged over the trials that reached 90% coverage (\"reached\" of "
+        "\"done\"); a trial that never reached it has no t90 and is left out of the mean.")
+    rows = []
+    for c in cs:
+        rows.append([c["id"], c["label"], c["n_done"],
+                     fci(c["final_coverage"]["mean"], c["final_coverage"]["lo"], c["final_coverage"]["hi"], 2, 100),
+                     fci(c["t90_s"]["mean"], c["t90_s"]["lo"], c["t90_s"]["hi"], 1),
+                     f"{c['t90_s']['n_reached']}/{c['n_done']}",
+                     fci(c["rate40"]["mean"], c["rate40"]["lo"], c["rate40"]["hi"], 3)])
+    d.table(["id", "label", "done", "final coverage (%)", "t90 (s)", "t90 reached", "rate40 (pp/s)"], rows,
+            ["r", "l", "r", "r", "r", "r", "r"])
+
+    figures = []
+    d.h(2, "Coverage against time")
+    d.p("Mean coverage across trials with its 95% confidence band (Student's t at each second). A trial "
+        "that stopped early (explored or settled) holds its final coverage to the time limit.")
+    for m, stem, members in maps:
+        f = coverage_figure(st, m, members, outdir, stem)
+        figures.append(dict(kind="coverage", map=m, png=f["png"], svg=f["svg"]))
+        d.fig(f, f"Coverage (%) against time (s) on map {m}, one curve per configuration: mean and 95% band")
+
+    d.h(2, "Distributions of t90 and final coverage")
+    d.p("Box plots per configuration: box from the first to the third quartile, line at the median, "
+        "diamond at the mean, whiskers to 1.5 IQR, circles beyond. t90 is drawn for the trials that "
+        "reached 90% coverage; the count reached/done is written beside each box.")
+    for m, stem, members in maps:
+        f = distribution_figure(st, m, members, outdir, stem)
+        figures.append(dict(kind="distributions", map=m, png=f["png"], svg=f["svg"]))
+        d.fig(f, f"t90 (s) and final coverage (%) per configuration on map {m}")
+
+    d.h(2, "Exploration rate over the first 40 s")
+    d.p("rate40 in percentage points of coverage per second: mean [95% CI] (n done trials).")
+    shorts = []
+    for c in st.configs:
+        if c.short not in shorts:
+            shorts.append(c.short)
+    cell = {(c["short_label"], c["map_label"]): c for c in cs}
+    rows = []
+    for s in shorts:
+        r = [s]
+        for m, _, _ in maps:
+            c = cell.get((s, m))
+            r.append("-" if c is None else fci(c["rate40"]["mean"], c["rate40"]["lo"], c["rate40"]["hi"], 3)
+                     + f" (n={c['rate40']['n']})")
+        rows.append(r)
+    d.table(["configuration"] + [m for m, _, _ in maps], rows)
+
+    d.h(2, "Comparisons")
+    d.p("For each swept axis, every pair of configurations that differ only on that axis (all other axes "
+        f"held fixed; groups found from {st.axis_grouping}). **A** is the later value in the study's list, "
+        "**B** the earlier one, and the difference is mean(A) - mean(B). Columns: the difference with its 95% "
+        "percentile-bootstrap interval; the Mann-Whitney U of A and its two-sided p-value (scipy, method 'auto'; "
+        "a permutation test of U when a configuration has fewer than 10 trials); p after Holm's "
+        "correction over all comparisons of that axis and metric (the family); Cliff's delta of A against B "
+        "(positive: A tends to be larger) with its magnitude (negligible < 0.147, small < 0.33, medium < 0.474, "
+        "large); **significant** when the Holm p-value is below 0.05 (\"few trials\": a configuration has fewer than 10 done trials, so read it with care). The last two columns are the trials per "
+        "configuration that would be needed, if the observed means and spreads held, for the 95% interval of "
+        "the difference to exclude zero, and for its half-width to fall below the target (1 pp for coverage, "
+        "5 s for t90, 0.025 pp/s for rate40, i.e. 1 pp over the 40 s window); compare them with the trials done.")
+    d.p("**t90 and trials that never reached 90%:** the difference in means is over the trials that reached "
+        "90% (n shows how many); the rank test and Cliff's delta use every done trial, a trial that never reached "
+        "90% counted as reaching it after the time limit (censored: later than any reached time). The trials "
+        "needed for t90 count trials that reach 90%. Higher t90 is worse; higher coverage and rate40 are better.")
+    for axis in st.axes:
+        others, groups = axis_groups(st, axis)
+        d.h(3, f"Axis `{axis}`")
+        values = []
+        for _, members in groups:
+            for c in members:
+                v = st.axis_display[axis][c.id]
+                if v not in values:
+                    values.append(v)
+        mine = [c for c in comps if c["axis"] == axis]
+        if len(values) < 2 or not mine:
+            d.p(f"Only one value ({', '.join(values)}): nothing to compare.")
+            continue
+        d.p(f"Values: {', '.join(values)}. Held fixed: {', '.join('`' + o + '`' for o in others) or 'nothing'} "
+            f"({len(groups)} group{'s' if len(groups) != 1 else ''}).")
+        for m in METRICS:
+            fam = [c for c in mine if c["metric"] == m["key"]]
+            nsig = sum(c["significant"] for c in fam)
+            d.p(f"**{m['title']}** ({m['unit']}): {nsig} of {len(fam)} comparisons significant after Holm.")
+            rows = []
+            for c in fam:
+                sc = m["scale"]
+                n_text = f"{c['n_a']}/{c['n_b']}" if m["key"] != "t90_s" else \
+                    f"{c['n_a']}/{c['n_a_rank']} vs {c['n_b']}/{c['n_b_rank']}"
+                diff_text = fci(c["diff"], c["ci_lo"], c["ci_hi"], m["digits"], sc)
+                if m["key"] == "t90_s" and (c["n_a"] == 0 or c["n_b"] == 0):
+                    who = "A and B" if c["n_a"] == 0 and c["n_b"] == 0 else "A" if c["n_a"] == 0 else "B"
+                    diff_text = f"- (none reached in {who})"
+                rows.append([c["fixed"], c["a_value"], c["b_value"], n_text,
+                             diff_text,
+                             fu(c["U"]), fp(c["p"]), fp(c["p_holm"]),
+                             f"{fnum(c['delta'], 3)} ({c['magnitude']})",
+                             ("**significant**" if c["significant"] else
+                              "not significant" if c["p"] == c["p"] else "not estimable")
+                             + (" (few trials)" if c["test"].startswith("permutation") else ""),
+                             fn(c["n_required"]["ci_excludes_zero"]), fn(c["n_required"]["half_width"])])
+            d.table([" / ".join(others) or "group", "A", "B", "reached/done A vs B" if m["key"] == "t90_s" else "n A/B",
+                     f"A - B ({m['unit']}) [95% CI]", "U", "p", "p Holm", "Cliff's delta", "significant?",
+                     "n/config: CI excludes 0", f"n/config: half-width < {m['target'] * (100 if m['key'] == 'final_coverage' else 1):g} {m['unit']}"],
+                    rows, ["l", "l", "l", "r", "r", "r", "r", "r", "r", "l", "r", "r"])
+
+    d.h(2, "Stop reasons and settling")
+    d.p("How the done trials stopped (explored: coverage reached the explored fraction; settled: every robot "
+        "settled; time_limit), how many ever settled (all robots within the settle radius for the settle "
+        "window), and the mean time of settling [95% CI] over those that did.")
+    rows = []
+    for c in cs:
+        sr = c["stop_reasons"]
+        s = c["settled"]
+        rows.append([c["id"], c["label"], c["n_done"], sr["explored"], sr["settled"], sr["time_limit"],
+                     f"{s['n']} ({fnum(100 * s['fraction'] if s['fraction'] == s['fraction'] else None, 1)}%)",
+                     fci(s["mean_settle_time_s"], s["lo"], s["hi"], 1)])
+    d.table(["id", "label", "done", "explored", "settled", "time_limit", "ever settled (%)", "settle time (s)"],
+            rows, ["r", "l", "r", "r", "r", "r", "r", "r"])
+
+    d.h(2, "Missing trials", anchor="missing-trials")
+    if missing:
+        part = [c for c in st.configs if c.n_missing]
+        d.p(f"{missing} of {planned} planned trials are missing ({done} done) in {len(part)} of "
+            f"{len(st.configs)} configurations. To finish the study, run `swarmex study STUDY.toml --out "
+            f"{st.path} --resume` with the study's TOML file (it runs only the missing trials).")
+        d.table(["id", "label", "planned", "done", "missing"],
+                [[c.id, c.label, c.planned, c.n_done, c.n_missing] for c in part],
+                ["r", "l", "r", "r", "r"])
+        empty = [c for c in st.configs if c.n_done == 0]
+        if empty:
+            d.p(f"{len(empty)} configuration(s) have no finished trial: " + ", ".join(c.label for c in empty) +
+                "; their statistics are empty and their comparisons not estimable.")
+    else:
+        d.p("None: every planned trial is done.")
+
+    md = d.markdown()
+    with open(os.path.join(outdir, "report.md"), "w", encoding="utf-8") as fh:
+        fh.write(md)
+    with open(os.path.join(outdir, "report.html"), "w", encoding="utf-8") as fh:
+        fh.write(d.html(f"Study report: {name}"))
+
+    rep = dict(
+        study=dict(file=st.path, engine_version=st.attrs.get("engine_version"),
+                   format_version=st.attrs.get("format_version"), study_seed=st.attrs.get("study_seed"),
+                   trials=st.attrs.get("trials"), configs=len(st.configs), axes=st.axes,
+                   axis_grouping=st.axis_grouping, journal_present=journal),
+        note=note,
+        totals=dict(n_planned=planned, n_done=done, n_missing=missing),
+        settings=dict(level=LEVEL, alpha=ALPHA, n_boot=n_boot, bootstrap_seed_base=S.BOOTSTRAP_SEED,
+                      bootstrap_seed="[base, metric index, a, b]",
+                      half_width_targets={m["key"]: m["target"] for m in METRICS},
+                      units=dict(final_coverage="fraction 0..1 (report.md shows percent)", t90_s="s",
+                                 rate40="percentage points per second"),
+                      difference="mean(a) - mean(b); a is the configuration with the later axis value",
+                      t90_policy="means over trials that reached 90%; rank tests and Cliff's delta count "
+                                 "never reached as +inf (after the time limit)",
+                      holm_family="all comparisons of one axis and one metric"),
+        configs=cs,
+        comparisons=[{k: v for k, v in c.items() if k != "held_axes"} for c in comps],
+        figures=figures,
+    )
+    with open(os.path.join(outdir, "report.json"), "w", encoding="utf-8") as fh:
+        json.dump(_clean_json(rep), fh, indent=1, sort_keys=False, allow_nan=False)
+        fh.write("\n")
+    return rep
+
+
+def _clean_json(v):
+    if isinstance(v, dict):
+        return {k: _clean_json(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_clean_json(x) for x in v]
+    if isinstance(v, (np.bool_,)):
+        return bool(v)
+    return _nan_none(v)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="swarmex report",
+                                 description="Statistics and figures from a swarmex study file.")
+    ap.add_argument("study", help="study HDF5 file (swarmex study --out / swarmex merge --out)")
+    ap.add_argument("--out", required=True, help="output folder (created if needed)")
+    ap.add_argument("--planned-note", default=None, help="a note to print in the report header")
+    ap.add_argument("--n-boot", type=int, default=N_BOOT, help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    try:
+        st = load_study(args.study)
+    except StudyError as e:
+        print(f"swarmex report: {e}", file=sys.stderr)
+        return 2
+    try:
+        os.makedirs(args.out, exist_ok=True)
+        rep = build(st, args.out, args.planned_note, n_boot=args.n_boot)
+    except Exception as e:  # noqa: BLE001 - any other failure: exit 1 with the reason
+        if os.environ.get("SWARMEX_REPORT_DEBUG"):
+            raise
+        print(f"swarmex report: {args.study}: {type(e).__name__}: {e}", file=sys.stderr)
+        return 1
+    t = rep["totals"]
+    print(f"report: {os.path.join(args.out, 'report.md')} ({len(rep['configs'])} configurations, "
+          f"{t['n_done']} of {t['n_planned']} trials done, {len(rep['comparisons'])} comparisons)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
