@@ -14,6 +14,7 @@ add_executable(swarmex_tests
   engine/study_test.cpp
   engine/settle_test.cpp
   e2e/study_cli_test.cpp
+  e2e/report_cli_test.cpp
   sensors/range_sensor_test.cpp
   agents/local_map_test.cpp
   agents/controllers_test.cpp
@@ -27,3 +28,8 @@ target_compile_definitions(swarmex_tests PRIVATE
   SWARMEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(swarmex_tests swarmex)
 catch_discover_tests(swarmex_tests)
+
+# the Python analysis tools (statistics against known values, reports built
+# from synthetic study files), with Debian's python3
+add_test(NAME python_tools
+  COMMAND /usr/bin/python3 -m unittest discover -s ${CMAKE_SOURCE_DIR}/tests/tools -t ${CMAKE_SOURCE_DIR}/tests/tools)

@@ -1,7 +1,10 @@
 #!/usr/bin/python3
 """swarmex report: statistics and figures from a swarmex study file.
 
-    /usr/bin/python3 tools/swarmex_report.py STUDY.h5 --out DIR [--planned-note TEXT]
+    /usr/bin/python3 tools/swarmex_report.py STUDY.h5 --out DIR [--planned-note TEXT] [--source ORIGINAL.h5]
+
+(``swarmex report`` runs it; for a study still running it passes a snapshot
+of the journal as STUDY.h5 and the study's own path as --source.)
 
 Reads a study file (docs/hdf5-schema.md, "Study file") and writes into DIR
 
@@ -51,11 +54,11 @@ STOP_NAMES = {0: "explored", 1: "settled", 2: "time_limit"}
 # the file's unit to the shown one, digits, the half-width target (file units)
 METRICS = [
     dict(key="final_coverage", title="final coverage", unit="pp", shown="%", scale=100.0, digits=3,
-         target=0.01, target_text="1 pp (0.01 of coverage)"),
+         target_label="1 pp", target=0.01, target_text="1 pp (0.01 of coverage)"),
     dict(key="t90_s", title="t90", unit="s", shown="s", scale=1.0, digits=1,
-         target=5.0, target_text="5 s"),
+         target_label="5 s", target=5.0, target_text="5 s"),
     dict(key="rate40", title="rate40", unit="pp/s", shown="pp/s", scale=1.0, digits=3,
-         target=0.025, target_text="0.025 pp/s (1 pp of coverage over the 40 s window)"),
+         target_label="0.025 pp/s", target=0.025, target_text="0.025 pp/s (1 pp of coverage over the 40 s window)"),
 ]
 
 
@@ -133,7 +136,7 @@ def _open_h5(path):
     import h5py
     try:
         return h5py.File(path, "r", locking=False)
-    except TypeError:  # h5py without the locking argument
+    except (TypeError, ValueError):  # h5py or HDF5 without the locking option
         return h5py.File(path, "r")
 
 
@@ -156,8 +159,12 @@ def load_study(path: str) -> Study:
                              "swarmex report needs a file from swarmex study or swarmex merge")
         if "configs" not in f:
             raise StudyError(f"{path}: a swarmex study without /configs")
-        attrs = {k: (_s(v) if isinstance(v, (bytes, str)) else np.asarray(v).ravel()[0].item())
-                 for k, v in f.attrs.items()}
+        attrs = {}
+        for k, v in f.attrs.items():
+            try:
+                attrs[k] = _s(v) if isinstance(v, (bytes, str)) else np.asarray(v).ravel()[0].item()
+            except (IndexError, TypeError, ValueError):
+                attrs[k] = _s(v)
         axes = [a for a in _s(f["axes"][()]).split("\n") if a.strip()] if "axes" in f else []
         study_text = _s(f["study"][()]) if "study" in f else ""
         configs = []
@@ -222,6 +229,23 @@ def _flatten_axes(t: dict, prefix: str = "") -> dict:
 LABEL_PART = {"map": 0, "robots": 1, "controller": 2, "sharing": 3, "sharing.mode": 3, "sharing.range_m": 3}
 
 
+def _own_attrs(c: Config, axis: str) -> tuple:
+    """The configuration's axis:* attributes that belong to ``axis`` by name (the axis or under it)."""
+    return tuple(sorted((k, v) for k, v in c.axis_attrs.items() if k == axis or k.startswith(axis + ".")))
+
+
+def _decoding_agrees(st: Study, counts: list) -> bool:
+    """Whether the mixed-radix decoding gives, per axis and value, one set of that axis' attributes."""
+    for ai, a in enumerate(st.axes):
+        stride = int(np.prod(counts[ai + 1:])) if ai + 1 < len(counts) else 1
+        seen = {}
+        for c in st.configs:
+            own = _own_attrs(c, a)
+            if own and seen.setdefault((c.id // stride) % counts[ai], own) != own:
+                return False
+    return True
+
+
 def resolve_axes(st: Study) -> None:
     """Finds, per swept axis, each configuration's value (an index) and its display text.
 
@@ -243,6 +267,8 @@ def resolve_axes(st: Study) -> None:
                 counts = None
     except (tomllib.TOMLDecodeError, AttributeError, TypeError):
         counts = None
+    if counts is not None and not _decoding_agrees(st, counts):
+        counts = None
 
     if counts is not None:
         st.axis_grouping = "configuration ids decoded in the product order of the study's [axes]"
@@ -255,9 +281,7 @@ def resolve_axes(st: Study) -> None:
             seen = {}
             vals = {}
             for c in st.configs:
-                mine = tuple(sorted((k, v) for k, v in c.axis_attrs.items()
-                                    if k == a or k.startswith(a + ".")))
-                vals[c.id] = seen.setdefault(mine, len(seen))
+                vals[c.id] = seen.setdefault(_own_attrs(c, a), len(seen))
             st.axis_values[a] = vals
 
     for a in st.axes:
@@ -387,6 +411,7 @@ def compare(st: Study, n_boot: int = N_BOOT) -> list:
 # figures
 
 OKABE_ITO = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442"]
+MARKERS = ["o", "s", "^", "D", "v", "P", "X", "*"]
 DASHES = ["-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)), (0, (8, 2)), (0, (1, 3)), (0, (3, 1, 3, 3))]
 
 
@@ -405,11 +430,12 @@ def _mpl():
 
 
 def _styles(st: Study, members: list):
-    """(colour, line style) per configuration of one figure.
+    """(colour, line style, marker, colour index, colours) per configuration of one figure.
 
     With two or more axes varying inside the figure, the last of them (if it
-    has at most 8 values) sets the line style and the others the colour;
-    otherwise each curve gets its own colour and line style.
+    has at most 8 values) sets the line style and the others the colour and
+    marker (so the figure reads in grey print too); otherwise each curve gets
+    its own colour, line style and marker.
     """
     varying = [a for a in st.axes if len({st.axis_values[a][c.id] for c in members}) > 1]
     out = {}
@@ -421,10 +447,10 @@ def _styles(st: Study, members: list):
         for c in members:
             ci = colour_keys.index(tuple(st.axis_values[a][c.id] for a in rest))
             si = style_keys.index(st.axis_values[last][c.id])
-            out[c.id] = (_colour(ci), DASHES[si])
+            out[c.id] = (_colour(ci), DASHES[si], MARKERS[ci % len(MARKERS)], ci, len(colour_keys))
     else:
         for k, c in enumerate(members):
-            out[c.id] = (_colour(k), DASHES[k % len(DASHES)])
+            out[c.id] = (_colour(k), DASHES[k % len(DASHES)], MARKERS[k % len(MARKERS)], k, len(members))
     return out
 
 
@@ -471,26 +497,48 @@ def maps_of(st: Study):
 
 def coverage_figure(st: Study, map_label: str, members: list, outdir: str, stem: str) -> dict:
     plt = _mpl()
-    ncol = 2 if len(members) > 3 else 1
+    names = {c.id: _legend_name(st, c) for c in members}
+    longest = max(len(n) for n in names.values()) + 14
+    ncol = 2 if len(members) > 3 and longest <= 44 else 1
     rows = -(-len(members) // ncol)
     fig, ax = plt.subplots(figsize=(7.0, 3.9 + 0.2 * rows), layout="constrained")
     styles = _styles(st, members)
+    curves = []
     tmax = 0
+    t_busy = 0.0   # the last second at which some mean curve is still 0.2 pp or more from its end value
     for c in members:
-        col, ls = styles[c.id]
         if c.n_done == 0:
-            ax.plot([], [], color=col, linestyle=ls, label=f"{c.short} (no trials done)")
+            curves.append((c, None))
             continue
         cov = c.coverage * 100.0
         t = np.arange(cov.shape[1], dtype=float)
         tmax = max(tmax, t[-1])
         m, lo, hi = S.mean_ci_columns(cov, LEVEL)
-        ax.plot(t, m, color=col, linestyle=ls, label=f"{c.short} (n={c.n_done})")
+        moving = np.flatnonzero(np.abs(m - m[-1]) >= 0.2)
+        t_busy = max(t_busy, float(t[moving[-1] + 1]) if moving.size and moving[-1] + 1 < t.size else t[-1])
+        curves.append((c, (t, m, lo, hi)))
+    xmax = tmax if tmax > 0 else 1
+    if tmax > 0 and t_busy * 1.15 < 0.75 * tmax:
+        step = 10 if t_busy < 100 else 50 if t_busy < 500 else 100
+        xmax = min(tmax, step * math.ceil(t_busy * 1.15 / step))
+    every = max(1, int(round(xmax / 8)))   # about 8 markers across the shown range, staggered per colour
+    for c, curve in curves:
+        col, ls, mk, ci, nc = styles[c.id]
+        if curve is None:
+            ax.plot([], [], color=col, linestyle=ls, marker=mk, markersize=5, label=f"{names[c.id]} (no trials done)")
+            continue
+        t, m, lo, hi = curve
+        ax.plot(t, m, color=col, linestyle=ls, marker=mk, markersize=5, markevery=(int(every * ci / nc), every),
+                label=f"{names[c.id]} (n={c.n_done})")
         if c.n_done > 1:
             ax.fill_between(t, np.clip(lo, 0, 100), np.clip(hi, 0, 100), color=col, alpha=0.18, linewidth=0)
-    ax.set_xlim(0, tmax if tmax > 0 else 1)
+    ax.set_xlim(0, xmax)
     ax.set_ylim(0, 101)
-    ax.set_xlabel("time (s)")
+    if xmax < tmax:
+        ax.set_xlabel(f"time (s); every mean curve stays within 0.2 pp of its end value from {xmax:g} s "
+                      f"to the {tmax:g} s limit")
+    else:
+        ax.set_xlabel("time (s)")
     ax.set_ylabel("coverage (% of reachable free cells)")
     ax.set_title(f"Coverage against time, map {map_label}: mean and 95% confidence band")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), frameon=False, ncols=ncol,
@@ -498,20 +546,48 @@ def coverage_figure(st: Study, map_label: str, members: list, outdir: str, stem:
     return _save(fig, outdir, f"coverage_{stem}")
 
 
+def _legend_name(st: Study, c: Config) -> str:
+    """The label without its map part and without the key= of extra axes (the legend title names them)."""
+    extra = [a for a in st.axes if a not in LABEL_PART]
+    parts = c.short.split("/")
+    for i, p in enumerate(parts):
+        for a in extra:
+            if p.startswith(a + "="):
+                parts[i] = p[len(a) + 1:]
+    return "/".join(parts)
+
+
 def _legend_title(st: Study, members: list) -> str:
     parts = ["robots", "controller", "sharing"] + [a for a in st.axes if a not in LABEL_PART]
     return "configuration (" + "/".join(parts) + ")"
 
 
+def _data_range(arrays, lo_bound, hi_bound, min_span):
+    """x limits around all values, padded by 5 %, at least ``min_span`` wide, within the bounds."""
+    vals = np.concatenate([v for v in arrays if v.size] or [np.array([lo_bound, hi_bound])])
+    lo, hi = float(vals.min()), float(vals.max())
+    if hi - lo < min_span:
+        mid = (hi + lo) / 2
+        lo, hi = mid - min_span / 2, mid + min_span / 2
+    pad = 0.05 * (hi - lo)
+    lo, hi = lo - pad, hi + pad
+    if lo < lo_bound:
+        lo, hi = lo_bound, max(hi, lo_bound + min_span)
+    if hi > hi_bound:
+        lo, hi = min(lo, hi_bound - min_span), hi_bound
+    return lo, hi
+
+
 def distribution_figure(st: Study, map_label: str, members: list, outdir: str, stem: str) -> dict:
+    """Horizontal box plots of t90 (reached trials) and final coverage, one row per configuration."""
     plt = _mpl()
     k = len(members)
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(7.0, 1.2 + 0.36 * k), sharey=True, layout="constrained")
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(7.0, 1.3 + 0.5 * k), sharey=True, layout="constrained")
     pos = np.arange(k)[::-1] + 1.0   # first configuration on top
     box = dict(vert=False, widths=0.6, patch_artist=True, showmeans=True,
                medianprops=dict(color="black", linewidth=1.6),
-               meanprops=dict(marker="D", markerfacecolor="white", markeredgecolor="black", markersize=4),
-               flierprops=dict(marker="o", markersize=2.5, markerfacecolor="none", alpha=0.6),
+               meanprops=dict(marker="D", markerfacecolor="white", markeredgecolor="black", markersize=4.5),
+               flierprops=dict(marker="o", markersize=3, markerfacecolor="none", alpha=0.6),
                boxprops=dict(facecolor="#cfe3f3", linewidth=1.0), whiskerprops=dict(linewidth=1.0),
                capprops=dict(linewidth=1.0))
     t90 = [c.data["t90_s"][np.isfinite(c.data["t90_s"])] for c in members]
@@ -520,25 +596,37 @@ def distribution_figure(st: Study, map_label: str, members: list, outdir: str, s
     if have:
         a1.boxplot([t90[i] for i in have], positions=pos[have], **box)
     for i, c in enumerate(members):
-        txt = "no trials done" if c.n_done == 0 else f"{t90[i].size}/{c.n_done} reached"
-        a1.text(0.98, pos[i], txt, transform=a1.get_yaxis_transform(), va="center", ha="right", fontsize=9,
-                bbox=dict(boxstyle="round,pad=0.15", facecolor="white", edgecolor="none", alpha=0.85))
-    a1.set_xlim(0, limit)
+        if not t90[i].size:
+            txt = "no trials done" if c.n_done == 0 else "none reached 90%"
+            a1.text(0.5, pos[i], txt, transform=a1.get_yaxis_transform(), va="center", ha="center", fontsize=9,
+                    color="#444444")
+    a1.set_xlim(*_data_range(t90, 0.0, limit, 5.0))
     a1.set_xlabel("t90: time to 90% coverage (s)")
-    a1.set_title("t90 of the trials that reached 90%", fontsize=9.5)
+    a1.set_title("t90 of the trials that reached 90%", fontsize=10)
     fc = [c.data["final_coverage"] * 100.0 for c in members]
     have = [i for i, v in enumerate(fc) if v.size]
     if have:
         a2.boxplot([fc[i] for i in have], positions=pos[have], **box)
-    a2.set_xlim(0, 102)
+    for i, c in enumerate(members):
+        if c.n_done == 0:
+            a2.text(0.5, pos[i], "no trials done", transform=a2.get_yaxis_transform(), va="center",
+                    ha="center", fontsize=9, color="#444444")
+    lo, hi = _data_range(fc, 0.0, 100.5, 1.0)
+    a2.set_xlim(lo, hi)
+    a2.set_xticks([t for t in a2.get_xticks() if lo <= t <= 100.0])
     a2.set_xlabel("final coverage (%)")
-    a2.set_title("final coverage, all done trials", fontsize=9.5)
-    a1.set_yticks(pos, [f"{c.short}" for c in members])
+    a2.set_title("final coverage, all done trials", fontsize=10)
+    for ax, vals in ((a1, t90), (a2, fc)):
+        for i, v in enumerate(vals):
+            if 0 < v.size < 20:
+                ax.plot(v, np.full(v.size, pos[i] + 0.22), linestyle="none", marker="o", markersize=3.5,
+                        color="#D55E00", zorder=3)
+    a1.set_yticks(pos, [f"{c.short}\nt90 reached {t90[i].size}/{c.n_done}" for i, c in enumerate(members)])
     a1.set_ylim(0.4, k + 0.6)
     a1.grid(axis="y", visible=False)
     a2.grid(axis="y", visible=False)
-    fig.suptitle(f"Map {map_label}: distributions per configuration (box: quartiles, line: median, "
-                 f"\u25c7: mean)", fontsize=10)
+    fig.suptitle(f"Map {map_label}. Box: quartiles; line: median; \u25c7: mean; "
+                 "orange dots: each trial where fewer than 20", fontsize=10)
     return _save(fig, outdir, f"distributions_{stem}")
 
 
@@ -668,20 +756,28 @@ class Doc:
 # the report
 
 
-def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT) -> dict:
+def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT,
+          source: Optional[str] = None) -> dict:
+    """Writes report.md, report.html, report.json and the figures into ``outdir``.
+
+    ``source``: the study file the input stands for when the input is a
+    snapshot (``swarmex report`` on a running study writes the journal's
+    trials to a snapshot file and passes the original path here).
+    """
     cs = [config_stats(c) for c in st.configs]
-    by_id = {c["id"]: c for c in cs}
     comps = compare(st, n_boot=n_boot)
     planned = sum(c.planned for c in st.configs)
     done = sum(c.n_done for c in st.configs)
     missing = planned - done
     maps = maps_of(st)
-    journal = os.path.exists(st.path + ".journal")
+    shown = source or st.path
+    snapshot = source is not None and os.path.abspath(source) != os.path.abspath(st.path)
+    journal = os.path.exists(shown + ".journal")
 
     d = Doc()
-    name = os.path.basename(st.path)
+    name = os.path.basename(shown)
     d.h(1, f"Study report: {name}")
-    info = [f"study file: `{st.path}`",
+    info = [f"study file: `{shown}`" + (" (read from a snapshot of its journal)" if snapshot else ""),
             f"engine version: {st.attrs.get('engine_version', '?')}, format version "
             f"{st.attrs.get('format_version', '?')}, study seed {st.attrs.get('study_seed', '?')}",
             f"configurations: {len(st.configs)}; swept axes: " +
@@ -691,9 +787,10 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT) -> 
     d.ul(info)
     if note:
         d.p(f"**Note:** {note}")
-    if journal:
-        d.p(f"**A journal (`{name}.journal`) lies beside the file: the study is still running or was "
-            "interrupted. This report covers the trials finished in the HDF5 file.**")
+    if journal or snapshot:
+        where = "its journal" if snapshot else "the HDF5 file"
+        d.p(f"**The study is still running or was interrupted (a journal, `{name}.journal`, lies beside it). "
+            f"This report covers the trials finished in {where} when the report was made.**")
     if missing:
         d.p(f"**This study is partial: {missing} of {planned} trials ({100.0 * missing / planned:.1f}%) are "
             "missing.** Everything below is computed on the finished trials only; see "
@@ -707,6 +804,23 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT) -> 
     d.table(["id", "label", "map", "planned", "done", "missing"],
             [[c.id, c.label, c.map_label, c.planned, c.n_done, c.n_missing] for c in st.configs],
             ["r", "l", "l", "r", "r", "r"])
+
+    d.h(2, "Summary")
+    d.p("Per swept axis and metric: how many of the pairwise comparisons (configurations differing only on "
+        "that axis) are significant at 0.05 after Holm's correction, and in which direction (A is the later "
+        "value of the pair, by Cliff's delta). Higher t90 is worse. Details in [Comparisons](#comparisons).")
+    srows = []
+    for axis in st.axes:
+        for m in METRICS:
+            fam = [c for c in comps if c["axis"] == axis and c["metric"] == m["key"]]
+            if not fam:
+                continue
+            est = [c for c in fam if c["p"] == c["p"]]
+            sig = [c for c in fam if c["significant"]]
+            up = sum((c["delta"] or 0) > 0 for c in sig)
+            srows.append([f"`{axis}`", m["title"], len(fam), len(est), len(sig), up, len(sig) - up])
+    d.table(["axis", "metric", "comparisons", "estimable", "significant", "A higher", "A lower"], srows,
+            ["l", "l", "r", "r", "r", "r", "r"])
 
     d.h(2, "Results per configuration")
     d.p("Mean [95% CI]. t90 is averaged over the trials that reached 90% coverage (\"reached\" of "
@@ -756,18 +870,25 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT) -> 
         rows.append(r)
     d.table(["configuration"] + [m for m, _, _ in maps], rows)
 
-    d.h(2, "Comparisons")
-    d.p("For each swept axis, every pair of configurations that differ only on that axis (all other axes "
-        f"held fixed; groups found from {st.axis_grouping}). **A** is the later value in the study's list, "
-        "**B** the earlier one, and the difference is mean(A) - mean(B). Columns: the difference with its 95% "
-        "percentile-bootstrap interval; the Mann-Whitney U of A and its two-sided p-value (scipy, method 'auto'; "
-        "a permutation test of U when a configuration has fewer than 10 trials); p after Holm's "
-        "correction over all comparisons of that axis and metric (the family); Cliff's delta of A against B "
-        "(positive: A tends to be larger) with its magnitude (negligible < 0.147, small < 0.33, medium < 0.474, "
-        "large); **significant** when the Holm p-value is below 0.05 (\"few trials\": a configuration has fewer than 10 done trials, so read it with care). The last two columns are the trials per "
-        "configuration that would be needed, if the observed means and spreads held, for the 95% interval of "
-        "the difference to exclude zero, and for its half-width to fall below the target (1 pp for coverage, "
-        "5 s for t90, 0.025 pp/s for rate40, i.e. 1 pp over the 40 s window); compare them with the trials done.")
+    d.h(2, "Comparisons", anchor="comparisons")
+    d.p("For each swept axis, every pair of configurations that differ only on that axis, all other axes "
+        f"held fixed (groups found from {st.axis_grouping}). **A** is the later value in the study's list, "
+        "**B** the earlier one; differences are mean(A) - mean(B). The columns:")
+    d.ul([
+        "**A - B [95% CI]**: the difference in means with its percentile-bootstrap interval "
+        f"({n_boot} resamples, fixed seed per comparison);",
+        "**U**, **p**: the Mann-Whitney U of A (pairs A > B plus half the ties) and its two-sided p-value "
+        "(scipy, method 'auto'; a permutation test of U when a configuration has fewer than 10 trials, marked "
+        "\"few trials\": read those with care);",
+        "**p Holm**: p after Holm's step-down correction over the family of all comparisons of that axis and "
+        "metric; **significant** when it is below 0.05, \"not estimable\" when a configuration has no trials;",
+        "**Cliff's delta**: (#(A > B) - #(A < B)) / (n_A n_B), positive when A tends to be larger, with its "
+        "magnitude (negligible < 0.147 <= small < 0.33 <= medium < 0.474 <= large);",
+        "**n/config**: the trials per configuration that would be needed, if the observed means and spreads "
+        "held, for the 95% interval of the difference (Welch, t) to exclude zero, and for its half-width to fall "
+        "below a target: " + "; ".join(f"{m['title']} {m['target_text']}" for m in METRICS) +
+        ". Compare them with the trials done to see whether running more would settle a comparison.",
+    ])
     d.p("**t90 and trials that never reached 90%:** the difference in means is over the trials that reached "
         "90% (n shows how many); the rank test and Cliff's delta use every done trial, a trial that never reached "
         "90% counted as reaching it after the time limit (censored: later than any reached time). The trials "
@@ -790,7 +911,9 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT) -> 
         for m in METRICS:
             fam = [c for c in mine if c["metric"] == m["key"]]
             nsig = sum(c["significant"] for c in fam)
-            d.p(f"**{m['title']}** ({m['unit']}): {nsig} of {len(fam)} comparisons significant after Holm.")
+            up = sum(c["significant"] and (c["delta"] or 0) > 0 for c in fam)
+            d.p(f"**{m['title']}** ({m['unit']}): {nsig} of {len(fam)} comparisons significant after Holm "
+                f"(A higher in {up}, A lower in {nsig - up}).")
             rows = []
             for c in fam:
                 sc = m["scale"]
@@ -808,9 +931,10 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT) -> 
                               "not significant" if c["p"] == c["p"] else "not estimable")
                              + (" (few trials)" if c["test"].startswith("permutation") else ""),
                              fn(c["n_required"]["ci_excludes_zero"]), fn(c["n_required"]["half_width"])])
-            d.table([" / ".join(others) or "group", "A", "B", "reached/done A vs B" if m["key"] == "t90_s" else "n A/B",
+            d.table([" / ".join(others) or "group", "A", "B",
+                     "reached/done A vs B" if m["key"] == "t90_s" else "n A/B",
                      f"A - B ({m['unit']}) [95% CI]", "U", "p", "p Holm", "Cliff's delta", "significant?",
-                     "n/config: CI excludes 0", f"n/config: half-width < {m['target'] * (100 if m['key'] == 'final_coverage' else 1):g} {m['unit']}"],
+                     "n/config: CI excludes 0", f"n/config: half-width < {m['target_label']}"],
                     rows, ["l", "l", "l", "r", "r", "r", "r", "r", "r", "l", "r", "r"])
 
     d.h(2, "Stop reasons and settling")
@@ -832,7 +956,7 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT) -> 
         part = [c for c in st.configs if c.n_missing]
         d.p(f"{missing} of {planned} planned trials are missing ({done} done) in {len(part)} of "
             f"{len(st.configs)} configurations. To finish the study, run `swarmex study STUDY.toml --out "
-            f"{st.path} --resume` with the study's TOML file (it runs only the missing trials).")
+            f"{shown} --resume` with the study's TOML file (it runs only the missing trials).")
         d.table(["id", "label", "planned", "done", "missing"],
                 [[c.id, c.label, c.planned, c.n_done, c.n_missing] for c in part],
                 ["r", "l", "r", "r", "r"])
@@ -850,7 +974,7 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT) -> 
         fh.write(d.html(f"Study report: {name}"))
 
     rep = dict(
-        study=dict(file=st.path, engine_version=st.attrs.get("engine_version"),
+        study=dict(file=shown, input=st.path, snapshot=snapshot, engine_version=st.attrs.get("engine_version"),
                    format_version=st.attrs.get("format_version"), study_seed=st.attrs.get("study_seed"),
                    trials=st.attrs.get("trials"), configs=len(st.configs), axes=st.axes,
                    axis_grouping=st.axis_grouping, journal_present=journal),
@@ -866,7 +990,7 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT) -> 
                                  "never reached as +inf (after the time limit)",
                       holm_family="all comparisons of one axis and one metric"),
         configs=cs,
-        comparisons=[{k: v for k, v in c.items() if k != "held_axes"} for c in comps],
+        comparisons=comps,
         figures=figures,
     )
     with open(os.path.join(outdir, "report.json"), "w", encoding="utf-8") as fh:
@@ -891,6 +1015,8 @@ def main(argv=None) -> int:
     ap.add_argument("study", help="study HDF5 file (swarmex study --out / swarmex merge --out)")
     ap.add_argument("--out", required=True, help="output folder (created if needed)")
     ap.add_argument("--planned-note", default=None, help="a note to print in the report header")
+    ap.add_argument("--source", default=None,
+                    help="the study file STUDY stands for when STUDY is a snapshot (of a running study's journal)")
     ap.add_argument("--n-boot", type=int, default=N_BOOT, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     try:
@@ -900,7 +1026,7 @@ def main(argv=None) -> int:
         return 2
     try:
         os.makedirs(args.out, exist_ok=True)
-        rep = build(st, args.out, args.planned_note, n_boot=args.n_boot)
+        rep = build(st, args.out, args.planned_note, n_boot=args.n_boot, source=args.source)
     except Exception as e:  # noqa: BLE001 - any other failure: exit 1 with the reason
         if os.environ.get("SWARMEX_REPORT_DEBUG"):
             raise
