@@ -5,13 +5,14 @@
 
 namespace swarmex {
 
-LocalMap::LocalMap(const GridGeometry& geometry)
+LocalMap::LocalMap(const GridGeometry& geometry, std::size_t cell_log_keep)
     : geometry_(geometry),
       cells_(static_cast<std::size_t>(geometry.cell_count()), kUnknown),
       tiles_x_((geometry.width + kTileSize - 1) >> kTileShift),
       tiles_y_((geometry.height + kTileSize - 1) >> kTileShift),
       tile_version_(static_cast<std::size_t>(tiles_x_) * tiles_y_, 0),
-      tile_known_(static_cast<std::size_t>(tiles_x_) * tiles_y_, 0) {}
+      tile_known_(static_cast<std::size_t>(tiles_x_) * tiles_y_, 0),
+      cell_log_keep_(cell_log_keep) {}
 
 void LocalMap::note_change(std::int32_t cell, std::uint8_t before, std::uint8_t after) {
   const int tile = tile_of(cell);
@@ -23,6 +24,7 @@ void LocalMap::note_change(std::int32_t cell, std::uint8_t before, std::uint8_t 
                          drop_log_.back().tile != tile)) {
     drop_log_.push_back({version_, tile});
   }
+  cell_log_.push_back({version_, cell});
   if (before == kUnknown && tile_known_[tile]++ == 0) ++known_tiles_;
   if (before == kFrontier) ++frontier_dead_;
   if (after == kFrontier) {
@@ -32,7 +34,18 @@ void LocalMap::note_change(std::int32_t cell, std::uint8_t before, std::uint8_t 
   }
 }
 
+void LocalMap::trim_cell_log() {
+  if (cell_log_.size() <= 2 * cell_log_keep_) return;
+  // keep the newest entries, cut at a version boundary
+  std::size_t cut = cell_log_.size() - cell_log_keep_;
+  while (cut > 0 && cell_log_[cut - 1].version == cell_log_[cut].version) --cut;
+  if (cut == 0) return;
+  cell_log_from_ = cell_log_[cut].version;
+  cell_log_.erase(cell_log_.begin(), cell_log_.begin() + static_cast<std::ptrdiff_t>(cut));
+}
+
 void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
+  trim_cell_log();
   ++version_;
   auto set = [&](std::int32_t cell, std::uint8_t value) {
     const std::uint8_t before = cells_[cell];
@@ -60,6 +73,7 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
 
 void LocalMap::apply(const CellUpdate* updates, std::size_t count,
                      std::vector<CellChange>* changes) {
+  trim_cell_log();
   ++version_;
   for (std::size_t k = 0; k < count; ++k) {
     const CellUpdate u = updates[k];

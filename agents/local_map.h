@@ -33,8 +33,12 @@ class LocalMap {
   static constexpr int kTileShift = 4;  ///< tiles of 16 x 16 cells
   static constexpr int kTileSize = 1 << kTileShift;
 
+  /// Changed cells remembered for delta sharing: at most 2 x this many, at
+  /// least this many of the most recent.
+  static constexpr std::size_t kCellLogKeep = 4096;
+
   LocalMap() = default;
-  explicit LocalMap(const GridGeometry& geometry);
+  explicit LocalMap(const GridGeometry& geometry, std::size_t cell_log_keep = kCellLogKeep);
 
   [[nodiscard]] const GridGeometry& geometry() const { return geometry_; }
   [[nodiscard]] std::uint8_t at(std::int32_t cell) const { return cells_[cell]; }
@@ -87,6 +91,20 @@ class LocalMap {
       f(it->tile);
     }
   }
+  /// Calls f(cell) for every cell changed after `version` (a cell may come
+  /// more than once) and returns true, or returns false without calling f
+  /// when the map no longer remembers that far back.
+  template <class F>
+  bool for_each_cell_changed_since(std::uint64_t version, F&& f) const {
+    if (version + 1 < cell_log_from_) return false;
+    std::size_t lo = 0, hi = cell_log_.size();
+    while (lo < hi) {
+      const std::size_t mid = (lo + hi) / 2;
+      if (cell_log_[mid].version <= version) lo = mid + 1; else hi = mid;
+    }
+    for (std::size_t k = lo; k < cell_log_.size(); ++k) f(cell_log_[k].cell);
+    return true;
+  }
   [[nodiscard]] int tile_count() const { return tiles_x_ * tiles_y_; }
   /// Tiles holding at least one known (not UNKNOWN) cell.
   [[nodiscard]] int known_tiles() const { return known_tiles_; }
@@ -102,6 +120,7 @@ class LocalMap {
     return (iy >> kTileShift) * tiles_x_ + (ix >> kTileShift);
   }
   void compact_frontiers();
+  void trim_cell_log();
   // records one cell's change: frontier list, tile stamps, known counts
   void note_change(std::int32_t cell, std::uint8_t before, std::uint8_t after);
 
@@ -118,6 +137,13 @@ class LocalMap {
   int known_tiles_ = 0;
   std::vector<TileStamp> change_log_;       // (changes) ascending version
   std::vector<TileStamp> drop_log_;         // (drops) ascending version
+  struct CellStamp {
+    std::uint64_t version;
+    std::int32_t cell;
+  };
+  std::vector<CellStamp> cell_log_;         // (recent changes) ascending version
+  std::uint64_t cell_log_from_ = 1;         // the log holds every change from this version on
+  std::size_t cell_log_keep_ = kCellLogKeep;
   std::uint64_t version_ = 0;
 };
 

@@ -3,9 +3,10 @@
 // every robot within R, merged by the join; `global` gives all robots one map.
 // Range sharing sends deltas: after a merge the receiver knows at least what
 // the sender knew, cell by cell, so the join can only add something where
-// the sender changed a tile since, or where the receiver's own knowledge fell
-// (a scan freed a WALL). Joining just those tiles gives exactly the
-// full-map join.
+// the sender changed a cell since, or where the receiver's own knowledge fell
+// (a scan freed a WALL). Joining just those cells (or, when the sender no
+// longer remembers its changes that far back, the tiles it changed) gives
+// exactly the full-map join.
 
 #include <cstdint>
 #include <utility>
@@ -24,6 +25,8 @@ struct ShareStats {
 /// Bytes of a message header and of one tile (2 bits a cell, plus its index).
 constexpr std::int64_t kHeaderBytes = 8;
 constexpr std::int64_t kTileBytes = LocalMap::kTileSize * LocalMap::kTileSize / 4 + 4;
+/// Bytes of one changed cell sent on its own (index and state in 32 bits).
+constexpr std::int64_t kCellBytes = 4;
 
 /// Bytes a robot uploads to the global map per scan: its pose and ranges.
 [[nodiscard]] constexpr std::int64_t global_upload_bytes(int beams) {

@@ -8,8 +8,11 @@ using namespace swarmex;
 TEST_CASE("delta sharing equals the dense full-map join on random histories", "[sharing]") {
   const GridGeometry geo{90, 70, 0.02};
   const int robots = 5;
+  // a long cell log sends cell deltas; a short one falls back to whole tiles
+  const std::size_t keep = GENERATE(std::size_t{8}, std::size_t{64}, LocalMap::kCellLogKeep);
+  INFO("cell log keeps " << keep);
   std::mt19937 rng(42);
-  std::vector<LocalMap> maps(robots, LocalMap(geo));
+  std::vector<LocalMap> maps(robots, LocalMap(geo, keep));
   std::vector<std::vector<std::uint8_t>> dense(robots, std::vector<std::uint8_t>(geo.cell_count(), 0));
   comms::RangeSharing sharing(robots);
   std::vector<comms::ShareStats> stats(robots);
