@@ -6,3 +6,6 @@ add_dependencies(trial_throughput swarmex)
 
 add_executable(study_throughput study_throughput.cpp)
 target_link_libraries(study_throughput PRIVATE swarmex_engine)
+
+add_executable(scaling scaling.cpp)
+target_link_libraries(scaling PRIVATE swarmex_engine)

@@ -283,7 +283,9 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     // observe: coverage from every map change, settling, trace, stop rules
     for (int i : s.due) {
       for (const CellChange& c : s.changes[i]) coverage_count.update(c);
+      prof.cells_traversed += static_cast<std::int64_t>(s.scans[i].cells.size());
     }
+    prof.scans += nd;
     const std::int64_t covered = coverage_count.covered();
     const double coverage = static_cast<double>(covered) / reach_free;
     result.coverage.push_back(coverage);

@@ -18,9 +18,12 @@ enum class StopReason : int { explored = 0, settled = 1, time_limit = 2 };
 enum Phase : int { kDue, kSense, kMap, kShare, kControl, kMove, kObserve, kPhaseCount };
 [[nodiscard]] const char* phase_name(int phase);
 
-/// Wall seconds spent in each phase (not part of the results).
+/// Wall seconds spent in each phase and the work done (not part of the
+/// results).
 struct Profile {
   std::array<double, kPhaseCount> seconds{};
+  std::int64_t scans = 0;            ///< robot scans taken
+  std::int64_t cells_traversed = 0;  ///< grid cells the beams entered
 };
 
 /// Per-robot poses and commands at every control step, one row each,

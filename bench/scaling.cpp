@@ -1,0 +1,139 @@
+// Scaling suite (issue 5): the scale-100 / scale-1000 / scale-10000 rows with
+// range, global and no sharing, on 1 and 2 threads. Each run is a child
+// process, so its peak memory is its own. Prints a table, a per-phase
+// profile and CSV rows (prefix "csv,").
+//
+//   build/bench/scaling [--seconds S] [--rows 100,1000,10000] [--sharing range,global,none]
+//                       [--threads 1,2] [--max-gib G]
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "engine/parallel.h"
+#include "engine/trial.h"
+
+using namespace swarmex;
+
+namespace {
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string part; std::getline(in, part, ',');) out.push_back(part);
+  return out;
+}
+
+struct Row {
+  int robots;
+  double world_m;
+};
+
+struct Measured {
+  double wall = 0, rtf = 0, scans_per_s = 0, cells_per_s = 0, rss_mib = 0;
+  Profile profile;
+  bool ok = false;
+};
+
+// runs one configuration in a child process; the child reports on a pipe
+Measured measure(const Row& row, const std::string& sharing, int threads, double seconds) {
+  int fd[2];
+  if (pipe(fd) != 0) return {};
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fd[0]);
+    const Spec spec = parse_scenario(
+        "", "scaling",
+        {"map=caves", "controller=vf-frontier", "robots=" + std::to_string(row.robots),
+         "world_size_m=" + std::to_string(row.world_m), "sharing.mode=" + sharing,
+         "sharing.range_m=3", "time_limit_s=" + std::to_string(seconds),
+         "stop.when_explored=false", "stop.when_settled=false"});
+    const auto t0 = std::chrono::steady_clock::now();
+    const World world = prepare_world(spec);
+    const TrialResult r = with_threads(threads, [&] { return run_trial(world, 1); });
+    Measured m;
+    m.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    m.profile = r.profile;
+    m.ok = true;
+    if (write(fd[1], &m, sizeof m) != static_cast<ssize_t>(sizeof m)) _exit(1);
+    _exit(0);
+  }
+  close(fd[1]);
+  Measured m;
+  const bool got = read(fd[0], &m, sizeof m) == static_cast<ssize_t>(sizeof m);
+  close(fd[0]);
+  int status = 0;
+  rusage ru{};
+  wait4(pid, &status, 0, &ru);
+  if (!got || !WIFEXITED(status) || WEXITSTATUS(status) != 0) return {};
+  m.rss_mib = ru.ru_maxrss / 1024.0;
+  m.rtf = seconds / m.wall;
+  m.scans_per_s = m.profile.scans / m.wall;
+  m.cells_per_s = m.profile.cells_traversed / m.wall;
+  return m;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double seconds = 300;
+  std::vector<std::string> rows_arg = {"100", "1000", "10000"};
+  std::vector<std::string> sharings = {"range", "global", "none"};
+  std::vector<std::string> threads_arg = {"1", "2"};
+  double max_gib = 20;
+  for (int a = 1; a + 1 < argc; a += 2) {
+    if (!std::strcmp(argv[a], "--seconds")) seconds = std::atof(argv[a + 1]);
+    if (!std::strcmp(argv[a], "--rows")) rows_arg = split(argv[a + 1]);
+    if (!std::strcmp(argv[a], "--sharing")) sharings = split(argv[a + 1]);
+    if (!std::strcmp(argv[a], "--threads")) threads_arg = split(argv[a + 1]);
+    if (!std::strcmp(argv[a], "--max-gib")) max_gib = std::atof(argv[a + 1]);
+  }
+  const std::vector<Row> all = {{100, 30}, {1000, 100}, {10000, 300}};
+  std::printf("%7s %6s %7s %7s %9s %9s %12s %14s %9s   %s\n", "robots", "world", "sharing", "threads",
+              "wall_s", "rtf", "scans_per_s", "cells_per_s", "rss_mib", "profile (s): sense map share control move observe");
+  std::vector<std::string> csv;
+  for (const Row& row : all) {
+    if (std::find(rows_arg.begin(), rows_arg.end(), std::to_string(row.robots)) == rows_arg.end()) continue;
+    // dense local maps: one byte a cell a robot (issue 5 replaces them)
+    const double cells = (row.world_m / 0.02) * (row.world_m / 0.02);
+    const double gib = cells * row.robots / (1024.0 * 1024 * 1024);
+    for (const std::string& sharing : sharings) {
+      for (const std::string& t : threads_arg) {
+        const int threads = std::atoi(t.c_str());
+        if (sharing != "global" && gib > max_gib) {
+          std::printf("%7d %4.0f m %7s %7d   skipped: dense local maps need %.0f GiB\n", row.robots,
+                      row.world_m, sharing.c_str(), threads, gib);
+          continue;
+        }
+        const Measured m = measure(row, sharing, threads, seconds);
+        if (!m.ok) {
+          std::printf("%7d %4.0f m %7s %7d   failed\n", row.robots, row.world_m, sharing.c_str(), threads);
+          continue;
+        }
+        const auto& p = m.profile.seconds;
+        std::printf("%7d %4.0f m %7s %7d %9.2f %9.1f %12.0f %14.3e %9.0f   %.2f %.2f %.2f %.2f %.2f %.2f\n",
+                    row.robots, row.world_m, sharing.c_str(), threads, m.wall, m.rtf, m.scans_per_s,
+                    m.cells_per_s, m.rss_mib, p[kSense], p[kMap], p[kShare], p[kControl], p[kMove],
+                    p[kObserve]);
+        std::fflush(stdout);
+        char line[512];
+        std::snprintf(line, sizeof line, "csv,%d,%.0f,%s,%d,%.3f,%.2f,%.0f,%.0f,%.1f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f",
+                      row.robots, row.world_m, sharing.c_str(), threads, m.wall, m.rtf, m.scans_per_s,
+                      m.cells_per_s, m.rss_mib, p[kSense], p[kMap], p[kShare], p[kControl], p[kMove],
+                      p[kObserve]);
+        csv.emplace_back(line);
+      }
+    }
+  }
+  std::printf("\ncsv,robots,world_m,sharing,threads,wall_s,rtf,scans_per_s,cells_per_s,peak_rss_mib,"
+              "sense_s,map_s,share_s,control_s,move_s,observe_s\n");
+  for (const auto& l : csv) std::printf("%s\n", l.c_str());
+  return 0;
+}
