@@ -31,6 +31,12 @@ class Handle {
   Handle& operator=(const Handle&) = delete;
   ~Handle() { close(); }
   [[nodiscard]] hid_t id() const { return id_; }
+  /// Gives up ownership (the caller closes the identifier).
+  [[nodiscard]] hid_t release() {
+    const hid_t id = id_;
+    id_ = -1;
+    return id;
+  }
   void close();
 
  private:

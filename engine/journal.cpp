@@ -162,11 +162,15 @@ std::string frame(const std::string& payload) {
 }  // namespace
 
 Journal Journal::create(const std::string& path, const StudyPlan& plan) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // written whole under another name, then renamed: a journal is never empty
+  const std::string temp = path + ".new";
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error("cannot create " + path);
   Journal j(fd);
   write_all(fd, std::string(kMagic) + frame(encode_plan(plan)));
-  j.sync();
+  if (::fsync(fd) != 0 || ::rename(temp.c_str(), path.c_str()) != 0) {
+    throw std::runtime_error("cannot create " + path);
+  }
   return j;
 }
 
@@ -187,7 +191,9 @@ Journal::~Journal() {
 
 void Journal::append(const TrialRecord& record) { write_all(fd_, frame(encode_record(record))); }
 
-void Journal::sync() { ::fdatasync(fd_); }
+void Journal::sync() {
+  if (::fdatasync(fd_) != 0) throw std::runtime_error("cannot write the study journal to the disk");
+}
 
 std::optional<JournalContents> read_journal(const std::string& path) {
   std::ifstream f(path, std::ios::binary);

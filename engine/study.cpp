@@ -21,16 +21,22 @@ struct Axis {
   std::vector<std::vector<std::pair<std::string, std::string>>> values;
 };
 
-std::string toml_text(const toml::node& n) {
-  std::ostringstream os;
-  n.visit([&](auto&& v) { os << v; });
-  return os.str();
-}
-
 std::string number_text(double v) {
   char buf[32];
   auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, end);
+}
+
+// a value as TOML text; floats in their shortest form (0.1, not 0.10000000000000001)
+std::string toml_text(const toml::node& n) {
+  if (auto d = n.value_exact<double>()) {
+    std::string s = number_text(*d);
+    if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+    return s;
+  }
+  std::ostringstream os;
+  n.visit([&](auto&& v) { os << v; });
+  return os.str();
 }
 
 const char* const kTopKeys[] = {"seed", "trials", "scenario_file", "scenario", "axes", "name",
@@ -53,12 +59,18 @@ void flatten_axes(const toml::table& t, const std::string& prefix, const std::st
     for (const toml::node& v : *arr) {
       std::vector<std::pair<std::string, std::string>> settings;
       if (const toml::table* group = v.as_table()) {
-        // a value that sets several keys at once: {mode = "range", range_m = 3}
+        // a value that sets several keys at once: {mode = "range", range_m = 3},
+        // in the order they are written
+        std::vector<std::pair<toml::source_position, std::pair<std::string, std::string>>> keyed;
         for (const auto& [gk, gv] : *group) {
           std::string key = std::string(gk.str());
           if (is_scenario_key(name + "." + key)) key = name + "." + key;
-          settings.emplace_back(key, toml_text(gv));
+          keyed.push_back({gv.source().begin, {key, toml_text(gv)}});
         }
+        std::stable_sort(keyed.begin(), keyed.end(), [](const auto& x, const auto& y) {
+          return x.first.line != y.first.line ? x.first.line < y.first.line : x.first.column < y.first.column;
+        });
+        for (auto& k : keyed) settings.push_back(std::move(k.second));
       } else {
         settings.emplace_back(name, toml_text(v));
       }
@@ -78,7 +90,8 @@ std::uint64_t trial_seed(std::uint64_t study_seed, int config_id, int trial) {
   return rng(ctr, key)[0];
 }
 
-std::string config_label(const Spec& spec, const std::vector<std::string>& extra_keys) {
+std::string config_label(const Spec& spec,
+                         const std::vector<std::pair<std::string, std::string>>& extra) {
   std::string map = spec.map;
   if (map.size() > 4 && map.substr(map.size() - 4) == ".png") {
     map = std::filesystem::path(map).stem().string();
@@ -86,12 +99,11 @@ std::string config_label(const Spec& spec, const std::vector<std::string>& extra
   std::string sharing = spec.sharing_mode;
   if (spec.sharing() == SharingMode::range) sharing = "range-" + number_text(spec.sharing_range_m) + "m";
   std::string label = map + "/" + std::to_string(spec.robots) + "/" + spec.controller + "/" + sharing;
-  if (!extra_keys.empty()) {
-    const toml::table resolved = parse_toml(to_toml(spec), "label");
-    for (const std::string& key : extra_keys) {
-      const toml::node* n = resolved.at_path(key).node();
-      label += "/" + key + "=" + (n ? toml_text(*n) : std::string("?"));
-    }
+  for (const auto& [key, value] : extra) {
+    // a plain string reads better without its quotes
+    const bool quoted = value.size() >= 2 && value.front() == '"' && value.back() == '"' &&
+                        value.find_first_of("\\\n", 1) == std::string::npos;
+    label += "/" + key + "=" + (quoted ? value.substr(1, value.size() - 2) : value);
   }
   return label;
 }
@@ -174,12 +186,24 @@ Study parse_study(const std::string& text, const std::string& name, const std::s
   std::stable_sort(axes.begin(), axes.end(), [](const Axis& x, const Axis& y) {
     return x.at.line != y.at.line ? x.at.line < y.at.line : x.at.column < y.at.column;
   });
-  std::vector<std::string> extra;
-  const std::set<std::string> in_label = {"map", "robots", "controller", "sharing", "sharing.mode",
+  const std::set<std::string> in_label = {"map", "robots", "controller", "sharing.mode",
                                           "sharing.range_m"};
   for (const Axis& a : axes) {
     study.axis_names.push_back(a.name);
-    if (!in_label.count(a.name)) extra.push_back(a.name);
+    // trial seeds come from the study seed; a scenario seed would do nothing
+    for (const auto& value : a.values) {
+      for (const auto& setting : value) {
+        if (setting.first == "seed") {
+          throw InputError(name, static_cast<int>(a.at.line), "axes." + a.name,
+                           "trial seeds derive from the study seed and the trial index: sweep trials, not seed");
+        }
+      }
+    }
+  }
+  if (base.sources.count("seed") && base.where("seed").file == name) {
+    const SourceLocation at = base.where("seed");
+    throw InputError(at.file, at.line, "seed",
+                     "a study's trial seeds derive from its own seed: remove seed from the base scenario");
   }
 
   // the product, last axis fastest
@@ -193,6 +217,7 @@ Study parse_study(const std::string& text, const std::string& name, const std::s
     c.spec = base;
     std::size_t rest = id;
     std::vector<std::size_t> pick(axes.size());
+    std::vector<std::pair<std::string, std::string>> extra;
     for (std::size_t a = axes.size(); a-- > 0;) {
       pick[a] = rest % axes[a].values.size();
       rest /= axes[a].values.size();
@@ -202,6 +227,7 @@ Study parse_study(const std::string& text, const std::string& name, const std::s
       for (const auto& [key, value] : axes[a].values[pick[a]]) {
         apply_setting(c.spec, key, value, at);
         c.settings.emplace_back(key, value);
+        if (!in_label.count(key)) extra.emplace_back(key, value);
       }
     }
     validate_scenario(c.spec);

@@ -39,8 +39,9 @@ struct Study {
 [[nodiscard]] std::uint64_t trial_seed(std::uint64_t study_seed, int config_id, int trial);
 
 /// The canonical label of a scenario: map/robots/controller/sharing, then
-/// key=value for each extra axis key (in axis order).
-[[nodiscard]] std::string config_label(const Spec& spec, const std::vector<std::string>& extra_keys);
+/// key=value for each other setting an axis made (in axis order).
+[[nodiscard]] std::string config_label(const Spec& spec,
+                                       const std::vector<std::pair<std::string, std::string>>& extra);
 
 /// A slice of a study for one job of an array: shard `index` of `count`
 /// takes the trials whose global index (config id x trials + trial) is

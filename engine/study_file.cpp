@@ -176,7 +176,9 @@ void StudyFileWriter::write(const TrialRecord& r) {
   impl_->wall[static_cast<std::size_t>(r.config) * impl_->plan.trials + r.trial] = r.wall_seconds;
 }
 
-void StudyFileWriter::flush() { H5Fflush(impl_->file.id(), H5F_SCOPE_GLOBAL); }
+void StudyFileWriter::flush() {
+  if (H5Fflush(impl_->file.id(), H5F_SCOPE_GLOBAL) < 0) throw std::runtime_error("cannot write the study file");
+}
 
 void StudyFileWriter::close(double wall_seconds) {
   Impl& m = *impl_;
@@ -192,7 +194,8 @@ void StudyFileWriter::close(double wall_seconds) {
                   {static_cast<hsize_t>(m.plan.configs.size()), static_cast<hsize_t>(m.plan.trials)},
                   m.wall.data());
   m.sets.clear();
-  m.file.close();
+  flush();
+  if (H5Fclose(m.file.release()) < 0) throw std::runtime_error("cannot write the study file");
 }
 
 StudyData read_study_file(const std::string& path) {

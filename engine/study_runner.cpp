@@ -1,7 +1,10 @@
 #include "engine/study_runner.h"
 
 #include <tbb/concurrent_queue.h>
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <atomic>
 
 #include <chrono>
 #include <cmath>
@@ -82,6 +85,16 @@ std::vector<World> prepare_worlds(const Study& study) {
   return out;
 }
 
+// forces a finished file to the disk before the journal that backs it goes
+void sync_file(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0 || ::fsync(fd) != 0) {
+    if (fd >= 0) ::close(fd);
+    throw std::runtime_error("cannot write " + path + " to the disk");
+  }
+  ::close(fd);
+}
+
 }  // namespace
 
 StudyRunReport run_study(const Study& study, const std::string& out_path,
@@ -123,7 +136,12 @@ StudyRunReport run_study(const Study& study, const std::string& out_path,
     } catch (const std::exception& e) {
       throw InputError(out_path, 0, "", std::string("cannot resume: ") + e.what());
     }
-    if (!d.plan.same_study(plan)) throw InputError(out_path, 0, "", "cannot resume: the file holds a different study");
+    if (!d.plan.same_study(plan) || d.plan.shard.index != plan.shard.index ||
+        d.plan.shard.count != plan.shard.count) {
+      throw InputError(out_path, 0, "",
+                       "cannot resume: the file holds a different study, trial count or shard (it is shard " +
+                           d.plan.shard.text() + ")");
+    }
     StudyRunReport report;
     for (const PlannedConfig& c : plan.configs) report.trials_planned += plan.planned_in_shard(c.id);
     report.trials_done = static_cast<int>(d.records.size());
@@ -153,8 +171,12 @@ StudyRunReport run_study(const Study& study, const std::string& out_path,
   }
 
   const int threads = thread_count(options.threads);
-  StudyFileWriter file(out_path, plan, maps, make_provenance(0.0, threads, options.command));
+  // the journal first: from the moment it exists, nothing finished is lost.
+  // The HDF5 file is written under a temporary name and moved into place
+  // whole, once the study is complete.
   Journal journal = journal_bytes ? Journal::reopen(jpath, *journal_bytes) : Journal::create(jpath, plan);
+  const std::string partial = out_path + ".partial";
+  StudyFileWriter file(partial, plan, maps, make_provenance(0.0, threads, options.command));
   for (const TrialRecord& r : done) file.write(r);
   file.flush();
 
@@ -165,6 +187,7 @@ StudyRunReport run_study(const Study& study, const std::string& out_path,
   const int total = planned;
   int finished = static_cast<int>(done.size());
   std::exception_ptr writer_error;
+  std::atomic<bool> stop{false};  // the writer failed: start no more trials
   std::thread writer([&] {
     auto last_flush = Clock::now();
     auto last_print = Clock::now() - std::chrono::hours(1);
@@ -174,11 +197,13 @@ StudyRunReport run_study(const Study& study, const std::string& out_path,
       std::optional<TrialRecord> item;
       queue.pop(item);
       if (!item) break;
+      if (writer_error) continue;  // drain the queue so no worker blocks
       try {
         journal.append(*item);
         file.write(*item);
       } catch (...) {
-        if (!writer_error) writer_error = std::current_exception();
+        writer_error = std::current_exception();
+        stop.store(true);
         continue;
       }
       ++finished;
@@ -217,6 +242,7 @@ StudyRunReport run_study(const Study& study, const std::string& out_path,
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pending.size(), 1),
                         [&](const tbb::blocked_range<std::size_t>& r) {
                           for (std::size_t k = r.begin(); k != r.end(); ++k) {
+                            if (stop.load(std::memory_order_relaxed)) return;
                             const auto [c, t] = pending[k];
                             const std::uint64_t seed = trial_seed(plan.study_seed, c, t);
                             const TrialResult res = run_trial(worlds[c], seed);
@@ -241,7 +267,9 @@ StudyRunReport run_study(const Study& study, const std::string& out_path,
   report.wall_seconds = seconds_since(start);
   file.close(report.wall_seconds);
   journal.sync();
-  // the file is whole: the journal has done its job
+  sync_file(partial);
+  fs::rename(partial, out_path);
+  // the file is whole and in place: the journal has done its job
   fs::remove(jpath);
   return report;
 }

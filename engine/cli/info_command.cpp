@@ -2,6 +2,7 @@
 
 #include <spdlog/fmt/fmt.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <optional>
@@ -22,8 +23,14 @@ std::string json_number(double v) {
 std::string json_string(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      out += fmt::format("\\u{:04x}", static_cast<int>(c));
+    } else {
+      out += c;
+    }
   }
   return out + "\"";
 }
@@ -51,6 +58,10 @@ int study_info(const std::string& path, bool json) {
     plan = d.plan;
     records = std::move(d.records);
   }
+  // statistics in trial order, whatever order the trials finished in
+  std::sort(records.begin(), records.end(), [](const TrialRecord& a, const TrialRecord& b) {
+    return a.config != b.config ? a.config < b.config : a.trial < b.trial;
+  });
   std::vector<std::vector<const TrialRecord*>> by_config(plan.configs.size());
   for (const TrialRecord& r : records) by_config.at(r.config).push_back(&r);
   int planned = 0;

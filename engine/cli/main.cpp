@@ -1,5 +1,9 @@
 // swarmex: swarm-robot exploration studies from the command line.
 
+#include <hdf5.h>
+
+#include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <map>
 
@@ -8,6 +12,8 @@
 
 int main(int argc, char** argv) {
   using namespace swarmex::cli;
+  // swarmex reports HDF5 failures itself; the library's own stack dumps only confuse
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   CLI::App app{"swarmex: seeded, reproducible swarm-robot exploration studies"};
   app.require_subcommand(1);
   std::map<std::string, Action> actions;
@@ -36,8 +42,11 @@ int main(int argc, char** argv) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "internal error: " << e.what() << "\n";
-    return kExitInternal;
+    std::cerr << "internal error: " << e.what() << std::endl;
+    // after a failed write the HDF5 library's own shutdown can crash: leave
+    // without it (the journal and everything else is already written)
+    std::fflush(nullptr);
+    std::_Exit(kExitInternal);
   }
   return kExitInternal;
 }

@@ -30,19 +30,26 @@ Action add_replay_command(CLI::App& app) {
   cmd->add_option("--trial", o->trial, "trial index (from 0)")->required()->check(CLI::NonNegativeNumber);
   cmd->add_option("--out", o->out, "write the trial, with its full trace, to this HDF5 file");
   cmd->add_option("--png", o->png, "write an image of the trial");
-  cmd->add_option("--threads", o->threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", o->threads, "worker threads (default: all cores)")->check(CLI::Range(0, 1024));
   return [o] {
-    if (!std::filesystem::exists(o->study)) throw InputError(o->study, 0, "", "no such file");
     check_output(o->out, "--out");
     check_output(o->png, "--png");
+    // a study still running (or interrupted) has its plan and finished
+    // trials in the journal; the finished file has everything
+    const bool running = std::filesystem::exists(journal_path(o->study));
+    if (!running && !std::filesystem::exists(o->study)) throw InputError(o->study, 0, "", "no such file");
     StudyData data;
     try {
-      data = read_study_file(o->study);
+      if (running) {
+        JournalContents j = *read_journal(journal_path(o->study));
+        data.plan = std::move(j.plan);
+        data.records = std::move(j.records);
+      } else {
+        data = read_study_file(o->study);
+      }
     } catch (const std::exception& e) {
-      throw InputError(o->study, 0, "", e.what());
+      throw InputError(running ? journal_path(o->study) : o->study, 0, "", e.what());
     }
-    // a study still running keeps its finished trials in the journal
-    if (auto j = read_journal(journal_path(o->study))) data.records = j->records;
     const StudyPlan& plan = data.plan;
     const PlannedConfig* config = nullptr;
     for (const PlannedConfig& c : plan.configs) {
@@ -66,7 +73,10 @@ Action add_replay_command(CLI::App& app) {
                                                     o->trial, config->label));
     }
     const Spec spec = parse_scenario(config->scenario, o->study + " " + config->label);
-    const World world = prepare_world(spec, read_study_map(o->study, config->id), config->map_label);
+    // the stored map when the file is whole; while the study runs, the same
+    // map made again from the stored scenario
+    const World world = running ? prepare_world(spec)
+                                : prepare_world(spec, read_study_map(o->study, config->id), config->map_label);
     TrialOptions options;
     options.trace = true;
     const int threads = thread_count(o->threads);

@@ -82,7 +82,7 @@ Action add_run_command(CLI::App& app) {
   cmd->add_option("scenario", o->scenario,
                   "scenario TOML (default: the embedded caves, 10 robots, vf-frontier, no sharing)");
   cmd->add_option("--seed", o->seed, "trial seed (overrides the scenario's seed)");
-  cmd->add_option("--threads", o->threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", o->threads, "worker threads (default: all cores)")->check(CLI::Range(0, 1024));
   cmd->add_option("--set", o->sets, "override a scenario key: --set key=value (repeatable)")
       ->allow_extra_args(false);
   cmd->add_option("--out", o->out, "write the results to this HDF5 file");

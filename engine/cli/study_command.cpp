@@ -15,6 +15,10 @@ namespace swarmex::cli {
 namespace {
 
 void check_output_dir(const std::string& path) {
+  if (path.empty()) throw InputError("--out", 0, "", "needs a file name");
+  if (std::filesystem::is_directory(path)) {
+    throw InputError("--out " + path, 0, "", "is a directory: give a file name");
+  }
   const auto dir = std::filesystem::absolute(path).parent_path();
   if (!std::filesystem::is_directory(dir)) {
     throw InputError("--out " + path, 0, "", "directory " + dir.string() + " does not exist");
@@ -33,8 +37,8 @@ Action add_study_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("study", "run a Monte Carlo study (every configuration x trials)");
   cmd->add_option("study", o->file, "study TOML")->required();
   cmd->add_option("--out", o->out, "study results (HDF5); a journal beside it keeps every finished trial")->required();
-  cmd->add_option("--trials", o->trials, "trials per configuration (overrides the file)")->check(CLI::PositiveNumber);
-  cmd->add_option("--threads", o->threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--trials", o->trials, "trials per configuration (overrides the file)")->check(CLI::Range(1, 10000000));
+  cmd->add_option("--threads", o->threads, "worker threads (default: all cores)")->check(CLI::Range(0, 1024));
   cmd->add_flag("--resume", o->resume, "finish an interrupted study: run only the missing trials");
   cmd->add_option("--shard", o->shard, "run only slice i of N (cluster job arrays), e.g. 2/8");
   cmd->add_flag("--quiet", o->quiet, "no progress bar or per-configuration lines");
@@ -67,6 +71,9 @@ Action add_merge_command(CLI::App& app) {
   cmd->add_option("--out", o->out, "merged study file")->required();
   return [o] {
     check_output_dir(o->out);
+    if (std::filesystem::exists(o->out) || std::filesystem::exists(o->out + ".journal")) {
+      throw InputError("--out " + o->out, 0, "", "exists (or has a study journal beside it): choose another name");
+    }
     std::vector<StudyData> shards;
     for (const std::string& in : o->inputs) {
       if (!std::filesystem::exists(in)) throw InputError(in, 0, "", "no such file");

@@ -220,3 +220,76 @@ TEST_CASE("bad study input exits 2 and writes nothing", "[e2e][study][bad-input]
   CHECK(again.code == 2);
   CHECK_THAT(again.output, Catch::Contains("exists"));
 }
+
+TEST_CASE("a study killed at any moment from its very start resumes to the same file",
+          "[e2e][study][resume]") {
+  const std::string dir = temp_dir("study-early-kill");
+  const std::string study = write_file(dir, "s.toml", R"(seed = 8
+trials = 4
+[scenario]
+robots = 4
+time_limit_s = 20
+[axes]
+map = ["square", "caves"]
+)");
+  REQUIRE(swarmex_cli("study --quiet " + study + " --out " + dir + "/ref.h5").code == 0);
+  for (int delay_ms : {0, 2, 5, 10, 20, 40, 80, 160}) {
+    INFO("killed after " << delay_ms << " ms");
+    const std::string out = dir + "/k" + std::to_string(delay_ms) + ".h5";
+    const pid_t pid = fork();
+    if (pid == 0) {
+      execl(swarmex_bin().c_str(), "swarmex", "study", "--quiet", "--threads", "1", study.c_str(),
+            "--out", out.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+    const Outcome resumed = swarmex_cli("study --quiet --resume " + study + " --out " + out);
+    INFO(resumed.output);
+    REQUIRE(resumed.code == 0);
+    CHECK(same_outside_provenance(dir + "/ref.h5", out));
+  }
+}
+
+TEST_CASE("a study that cannot write its file fails loudly and keeps its journal",
+          "[e2e][study][resume]") {
+  const std::string dir = temp_dir("study-full-disk");
+  const std::string study = write_file(dir, "s.toml", R"(seed = 8
+trials = 30
+[scenario]
+robots = 4
+time_limit_s = 20
+[axes]
+map = ["square", "caves"]
+)");
+  REQUIRE(swarmex_cli("study --quiet " + study + " --out " + dir + "/ref.h5").code == 0);
+  // a file size limit of 64 KiB: the HDF5 file (two 500 x 500 maps and
+  // coverage rows, about 120 KiB) cannot be finished, the journal can
+  const std::string limited = "bash -c \"trap '' XFSZ; ulimit -f 64; " + swarmex_bin() + " study --quiet " +
+                              study + " --out " + dir + "/df.h5\" 2>&1";
+  const int rc = std::system(limited.c_str());
+  CHECK(rc != 0);
+  CHECK_FALSE(fs::exists(dir + "/df.h5"));
+  REQUIRE(fs::exists(dir + "/df.h5.journal"));
+  const Outcome resumed = swarmex_cli("study --quiet --resume " + study + " --out " + dir + "/df.h5");
+  INFO(resumed.output);
+  REQUIRE(resumed.code == 0);
+  CHECK(same_outside_provenance(dir + "/ref.h5", dir + "/df.h5"));
+}
+
+TEST_CASE("resume and merge refuse what they cannot finish or would overwrite", "[e2e][study][bad-input]") {
+  const std::string dir = temp_dir("study-refuse");
+  const std::string study = write_file(dir, "s.toml", kSmallStudy);
+  REQUIRE(swarmex_cli("study --quiet " + study + " --shard 0/2 --out " + dir + "/s0.h5").code == 0);
+  const Outcome wrong_shard = swarmex_cli("study --quiet --resume " + study + " --shard 1/2 --out " + dir + "/s0.h5");
+  CHECK(wrong_shard.code == 2);
+  CHECK_THAT(wrong_shard.output, Catch::Contains("shard 0/2"));
+  REQUIRE(swarmex_cli("study --quiet " + study + " --shard 1/2 --out " + dir + "/s1.h5").code == 0);
+  REQUIRE(swarmex_cli("merge " + dir + "/s0.h5 " + dir + "/s1.h5 --out " + dir + "/m.h5").code == 0);
+  const Outcome again = swarmex_cli("merge " + dir + "/s0.h5 " + dir + "/s1.h5 --out " + dir + "/m.h5");
+  CHECK(again.code == 2);
+  CHECK_THAT(again.output, Catch::Contains("exists"));
+  CHECK(swarmex_cli("study --quiet " + study + " --out " + dir).code == 2);
+  CHECK(swarmex_cli("study --quiet " + study + " --threads 100000 --out " + dir + "/t.h5").code == 2);
+}

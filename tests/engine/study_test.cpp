@@ -59,6 +59,17 @@ TEST_CASE("axes on other keys appear in the label", "[study]") {
   CHECK(s.configs[1].label == "caves/10/vf-frontier/none/sensor.noise_sigma_m=0.02");
 }
 
+TEST_CASE("an inline-table axis on any table labels each key it sets", "[study]") {
+  const Study s = parse_study(
+      "seed = 1\ntrials = 1\n[axes]\nsensor = [{ noise_sigma_m = 0.0 }, { noise_sigma_m = 0.01, dropout = 0.1 }]\n"
+      "variant = [{ map = \"rooms\", robots = 3 }, { map = \"caves\", robots = 5 }]\n",
+      "x", "");
+  REQUIRE(s.configs.size() == 4);
+  CHECK(s.configs[0].label == "rooms/3/vf-frontier/none/sensor.noise_sigma_m=0.0");
+  CHECK(s.configs[3].label == "caves/5/vf-frontier/none/sensor.noise_sigma_m=0.01/sensor.dropout=0.1");
+  CHECK(s.configs[3].spec.sensor_dropout == 0.1);
+}
+
 TEST_CASE("trial seeds: the documented hash, distinct across configs and trials", "[study]") {
   // pinned: changing the hash changes every study's results
   CHECK(trial_seed(5, 0, 0) == trial_seed(5, 0, 0));
@@ -99,6 +110,8 @@ TEST_CASE("bad study files name file, line and key", "[study][bad-input]") {
   CHECK_THAT(study_error("seed = 1\ntrials = 2\n[scenario]\nmap = 3\n").what(),
              Catch::Contains("expected a string"));
   CHECK(study_error("seed = 1\ntrials = [\n").line() == 2);
+  CHECK_THAT(study_error("seed = 1\ntrials = 2\n[axes]\nseed = [1, 2]\n").what(), Catch::Contains("study seed"));
+  CHECK_THAT(study_error("seed = 1\ntrials = 2\n[scenario]\nseed = 4\n").what(), Catch::Contains("own seed"));
   CHECK_THROWS_AS(parse_shard("3/3"), InputError);
   CHECK_THROWS_AS(parse_shard("1"), InputError);
   CHECK(parse_shard("2/8").index == 2);
