@@ -30,6 +30,17 @@ map = ["square", "caves"]
 sharing = [{ mode = "none" }, { mode = "range", range_m = 2.0 }]
 )";
 
+// starts `swarmex study` on one thread in a child process, to be killed
+pid_t start_study(const std::string& study, const std::string& out) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl(swarmex_bin().c_str(), "swarmex", "study", "--quiet", "--threads", "1", study.c_str(),
+          "--out", out.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
 int trials_done(const std::string& h5) {
   const Outcome o = swarmex_cli("info --json " + h5);
   std::smatch m;
@@ -119,12 +130,7 @@ map = ["rooms", "caves"]
   REQUIRE(swarmex_cli("study --quiet " + study + " --out " + dir + "/ref.h5").code == 0);
 
   const std::string out = dir + "/killed.h5";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    execl(swarmex_bin().c_str(), "swarmex", "study", "--quiet", "--threads", "1", study.c_str(),
-          "--out", out.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  const pid_t pid = start_study(study, out);
   REQUIRE(pid > 0);
   // wait until some trials are in, then kill without warning
   int seen = 0;
@@ -236,12 +242,7 @@ map = ["square", "caves"]
   for (int delay_ms : {0, 2, 5, 10, 20, 40, 80, 160}) {
     INFO("killed after " << delay_ms << " ms");
     const std::string out = dir + "/k" + std::to_string(delay_ms) + ".h5";
-    const pid_t pid = fork();
-    if (pid == 0) {
-      execl(swarmex_bin().c_str(), "swarmex", "study", "--quiet", "--threads", "1", study.c_str(),
-            "--out", out.c_str(), static_cast<char*>(nullptr));
-      _exit(127);
-    }
+    const pid_t pid = start_study(study, out);
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
     kill(pid, SIGKILL);
     waitpid(pid, nullptr, 0);
