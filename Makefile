@@ -28,6 +28,7 @@ test: build
 bench: build
 	./$(BUILD)/bench/trial_throughput
 	./$(BUILD)/bench/study_throughput
+	./$(BUILD)/bench/micro
 	./$(BUILD)/bench/scaling --seconds 30 --rows 100,1000
 
 clean:

@@ -9,3 +9,7 @@ target_link_libraries(study_throughput PRIVATE swarmex_engine)
 
 add_executable(scaling scaling.cpp)
 target_link_libraries(scaling PRIVATE swarmex_engine)
+
+find_package(benchmark REQUIRED)
+add_executable(micro micro.cpp)
+target_link_libraries(micro PRIVATE swarmex_engine benchmark::benchmark)
