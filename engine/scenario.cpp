@@ -36,7 +36,7 @@ constexpr double kBig = 1e9;
 const std::vector<KeyDef>& key_table() {
   static const std::vector<KeyDef> table = {
       {"map", &Spec::map, 0, 0, false,
-       "built-in map (square, rooms, caves) or a path to a PNG (Stage convention: "
+       "built-in map (square, rooms, caves, field) or a path to a PNG (Stage convention: "
        "grey value <= 127 is wall), relative to the scenario file"},
       {"map_seed", &Spec::map_seed, 0, 9.2e18, false, "seed of a generated map"},
       {"world_size_m", WorldSize{}, 0.2, 1e5, false,

@@ -81,7 +81,14 @@ enum Phase : std::uint64_t {
   rooms_door_place = 5,
   caves_lattice_offset = 10,
   caves_lattice = 11,  // + octave number
+  field_obstacles = 30,
 };
+
+// field: obstacles a square metre of open ground, and their size range
+constexpr double kFieldDensityPerM2 = 0.08;
+constexpr double kFieldMinSizeM = 0.2;
+constexpr double kFieldMaxSizeM = 1.2;
+constexpr double kFieldStartClearM = 1.6;
 
 RandomStream map_stream(std::uint64_t seed) { return RandomStream(seed, 0, Purpose::map_generator); }
 
@@ -688,7 +695,40 @@ OccupancyGrid generate_caves(const GridGeometry& geometry, std::uint64_t seed) {
   return grid;
 }
 
+OccupancyGrid generate_field(const GridGeometry& geometry, std::uint64_t seed) {
+  OccupancyGrid grid(geometry);
+  if (geometry.cell_count() == 0) return grid;
+  const double res = geometry.resolution_m;
+  draw_boundary(grid, cells_for(kWallThicknessM, res));
+  const RandomStream rng = map_stream(seed);
+  const double w = geometry.width_m(), h = geometry.height_m();
+  const auto count = static_cast<std::uint64_t>(std::llround(kFieldDensityPerM2 * w * h));
+  for (std::uint64_t k = 0; k < count; ++k) {
+    const auto u = rng.words(field_obstacles, k);
+    const double cx = RandomStream::to_unit(u[0]) * w;
+    const double cy = RandomStream::to_unit(u[1]) * h;
+    const double size = kFieldMinSizeM + RandomStream::to_unit(u[2]) * (kFieldMaxSizeM - kFieldMinSizeM);
+    const bool round = (u[3] & 1) != 0;
+    // the start corner stays open
+    if (cx - size < kFieldStartClearM && cy - size < kFieldStartClearM) continue;
+    const int x0 = geometry.cell_x(cx - size / 2), x1 = geometry.cell_x(cx + size / 2);
+    const int y0 = geometry.cell_y(cy - size / 2), y1 = geometry.cell_y(cy + size / 2);
+    for (int iy = std::max(0, y0); iy <= std::min(geometry.height - 1, y1); ++iy) {
+      for (int ix = std::max(0, x0); ix <= std::min(geometry.width - 1, x1); ++ix) {
+        const double dx = geometry.center_x(ix) - cx, dy = geometry.center_y(iy) - cy;
+        if (!round || dx * dx + dy * dy <= size * size / 4) grid.set_wall(ix, iy, true);
+      }
+    }
+  }
+  return grid;
+}
+
 const std::vector<std::string>& builtin_map_names() {
+  static const std::vector<std::string> names{"square", "rooms", "caves", "field"};
+  return names;
+}
+
+const std::vector<std::string>& seed_map_names() {
   static const std::vector<std::string> names{"square", "rooms", "caves"};
   return names;
 }
@@ -703,6 +743,7 @@ OccupancyGrid generate_map(const std::string& name, const GridGeometry& geometry
   if (name == "square") return generate_square(geometry);
   if (name == "rooms") return generate_rooms(geometry, seed);
   if (name == "caves") return generate_caves(geometry, seed);
+  if (name == "field") return generate_field(geometry, seed);
   throw std::invalid_argument("unknown map '" + name + "'");
 }
 

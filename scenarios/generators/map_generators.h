@@ -10,8 +10,10 @@
 
 namespace swarmex {
 
-/// The built-in map names: "square", "rooms", "caves".
+/// The built-in map names: "square", "rooms", "caves", "field".
 [[nodiscard]] const std::vector<std::string>& builtin_map_names();
+/// The study's three seed maps, shipped as PNGs in scenarios/maps/.
+[[nodiscard]] const std::vector<std::string>& seed_map_names();
 [[nodiscard]] bool is_builtin_map(const std::string& name);
 
 /// Generates a built-in map; throws std::invalid_argument on an unknown name.
@@ -24,5 +26,8 @@ namespace swarmex {
 [[nodiscard]] OccupancyGrid generate_rooms(const GridGeometry& geometry, std::uint64_t seed);
 /// Clumps of irregular obstacles in an open cave with a boundary wall.
 [[nodiscard]] OccupancyGrid generate_caves(const GridGeometry& geometry, std::uint64_t seed);
+/// An open field with a boundary wall and random round and square obstacles
+/// (0.2-1.2 m, about 0.08 a square metre), the start corner left open.
+[[nodiscard]] OccupancyGrid generate_field(const GridGeometry& geometry, std::uint64_t seed);
 
 }  // namespace swarmex
