@@ -108,6 +108,14 @@ class LocalMap {
   [[nodiscard]] int tile_count() const { return tiles_x_ * tiles_y_; }
   /// Tiles holding at least one known (not UNKNOWN) cell.
   [[nodiscard]] int known_tiles() const { return known_tiles_; }
+  /// Heap bytes this map holds (cells, tile bookkeeping, logs, frontiers).
+  [[nodiscard]] std::size_t memory_bytes() const {
+    return cells_.capacity() + tile_version_.capacity() * sizeof(std::uint64_t) +
+           tile_known_.capacity() * sizeof(std::uint16_t) +
+           (change_log_.capacity() + drop_log_.capacity()) * sizeof(TileStamp) +
+           cell_log_.capacity() * sizeof(CellStamp) + frontier_.capacity() * sizeof(std::int32_t) +
+           (frontier_x_.capacity() + frontier_y_.capacity()) * sizeof(double);
+  }
 
  private:
   struct TileStamp {

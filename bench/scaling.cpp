@@ -122,18 +122,23 @@ int main(int argc, char** argv) {
                     row.robots, row.world_m, sharing.c_str(), threads, m.wall, m.rtf, m.scans_per_s,
                     m.cells_per_s, m.rss_mib, p[kSense], p[kMap], p[kShare], p[kControl], p[kMove],
                     p[kObserve]);
+        std::printf("%41s bytes per robot: maps %.0f, scan %.0f, state %.0f; world %.0f MiB\n", "",
+                    m.profile.map_bytes_per_robot, m.profile.scan_bytes_per_robot,
+                    m.profile.state_bytes_per_robot, m.profile.world_bytes / (1024.0 * 1024));
         std::fflush(stdout);
         char line[512];
-        std::snprintf(line, sizeof line, "csv,%d,%.0f,%s,%d,%.3f,%.2f,%.0f,%.0f,%.1f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f",
+        std::snprintf(line, sizeof line, "csv,%d,%.0f,%s,%d,%.3f,%.2f,%.0f,%.0f,%.1f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.0f,%.0f,%.0f",
                       row.robots, row.world_m, sharing.c_str(), threads, m.wall, m.rtf, m.scans_per_s,
                       m.cells_per_s, m.rss_mib, p[kSense], p[kMap], p[kShare], p[kControl], p[kMove],
-                      p[kObserve]);
+                      p[kObserve], m.profile.map_bytes_per_robot, m.profile.scan_bytes_per_robot,
+                      m.profile.state_bytes_per_robot);
         csv.emplace_back(line);
       }
     }
   }
   std::printf("\ncsv,robots,world_m,sharing,threads,wall_s,rtf,scans_per_s,cells_per_s,peak_rss_mib,"
-              "sense_s,map_s,share_s,control_s,move_s,observe_s\n");
+              "sense_s,map_s,share_s,control_s,move_s,observe_s,map_bytes_per_robot,scan_bytes_per_robot,"
+              "state_bytes_per_robot\n");
   for (const auto& l : csv) std::printf("%s\n", l.c_str());
   return 0;
 }

@@ -24,6 +24,8 @@ class SwarmCoverage {
     seen_[c.cell] += static_cast<std::int32_t>(is_seen(c.after)) - static_cast<std::int32_t>(is_seen(c.before));
     covered_ += static_cast<std::int64_t>(covered(c.cell)) - static_cast<std::int64_t>(was);
   }
+  [[nodiscard]] std::size_t memory_bytes() const { return 2 * sizeof(std::uint16_t) * wall_.size(); }
+
   /// Reachable cells the swarm's joined map knows as FREE or FRONTIER.
   [[nodiscard]] std::int64_t covered() const { return covered_; }
 

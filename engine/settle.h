@@ -24,6 +24,8 @@ class SettleTracker {
     if (filled_ < ring_) ++filled_;
   }
 
+  [[nodiscard]] double memory_bytes() const { return 16.0 * static_cast<double>(x_.size()); }
+
   /// Whether every robot has settled at the current tick (never before a
   /// whole window has been recorded).
   [[nodiscard]] bool all_settled(double radius) const {

@@ -384,6 +384,22 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     }
   }
   for (int i = 0; i < n; ++i) result.final_poses.push_back({s.x[i], s.y[i], s.theta[i]});
+  // where the memory goes
+  double map_bytes = 0, scan_bytes = 0, buffer_bytes = 0;
+  for (const LocalMap& m : s.maps) map_bytes += static_cast<double>(m.memory_bytes());
+  for (int i = 0; i < n; ++i) {
+    const Scan& sc = s.scans[i];
+    scan_bytes += static_cast<double>(sc.cells.capacity() * 4 + sc.end.capacity() * 4 +
+                                      sc.range_m.capacity() * 8 + sc.hit.capacity());
+    buffer_bytes += static_cast<double>(s.shared[i].capacity() * sizeof(CellUpdate) +
+                                        s.changes[i].capacity() * sizeof(CellChange) +
+                                        s.neighbours[i].capacity() * sizeof(int));
+  }
+  prof.map_bytes_per_robot = map_bytes / n;
+  prof.scan_bytes_per_robot = scan_bytes / n;
+  prof.state_bytes_per_robot = buffer_bytes / n + 8.0 * 8 + 4 * 8 + 3 + settle.memory_bytes() / n;
+  prof.world_bytes = static_cast<double>(world.grid.cells().size() + world.reachable.size() +
+                                         coverage_count.memory_bytes());
   result.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
   return result;
 }

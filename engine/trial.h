@@ -24,6 +24,11 @@ struct Profile {
   std::array<double, kPhaseCount> seconds{};
   std::int64_t scans = 0;            ///< robot scans taken
   std::int64_t cells_traversed = 0;  ///< grid cells the beams entered
+  // heap bytes at the end of the trial, per robot
+  double map_bytes_per_robot = 0;    ///< local maps (or the robot's share of the global map)
+  double scan_bytes_per_robot = 0;   ///< the latest scan and its cells
+  double state_bytes_per_robot = 0;  ///< poses, commands, counters, buffers, settle history
+  double world_bytes = 0;            ///< ground truth, reachable cells, coverage counts
 };
 
 /// Per-robot poses and commands at every control step, one row each,
