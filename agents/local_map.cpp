@@ -18,13 +18,13 @@ void LocalMap::note_change(std::int32_t cell, std::uint8_t before, std::uint8_t 
   const int tile = tile_of(cell);
   if (tile_version_[tile] != version_) {
     tile_version_[tile] = version_;
-    change_log_.push_back({version_, tile});
+    if (cell_log_on_) change_log_.push_back({version_, tile});
   }
   if (after < before && (drop_log_.empty() || drop_log_.back().version != version_ ||
                          drop_log_.back().tile != tile)) {
     drop_log_.push_back({version_, tile});
   }
-  cell_log_.push_back({version_, cell});
+  if (cell_log_on_) cell_log_.push_back({version_, cell});
   if (before == kUnknown && tile_known_[tile]++ == 0) ++known_tiles_;
   if (before == kFrontier) ++frontier_dead_;
   if (after == kFrontier) {

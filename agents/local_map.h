@@ -41,6 +41,16 @@ class LocalMap {
   explicit LocalMap(const GridGeometry& geometry, std::size_t cell_log_keep = kCellLogKeep);
 
   [[nodiscard]] const GridGeometry& geometry() const { return geometry_; }
+  /// Whether changed cells and tiles are logged for delta sharing (on by
+  /// default; a map nobody merges from turns it off, and then must not be
+  /// asked what changed).
+  void set_cell_log(bool on) {
+    cell_log_on_ = on;
+    if (!on) {
+      cell_log_.clear();
+      cell_log_from_ = version_ + 2;  // nothing is remembered from here on
+    }
+  }
   [[nodiscard]] std::uint8_t at(std::int32_t cell) const { return cells_[cell]; }
   [[nodiscard]] const std::vector<std::uint8_t>& cells() const { return cells_; }
 
@@ -152,6 +162,7 @@ class LocalMap {
   std::vector<CellStamp> cell_log_;         // (recent changes) ascending version
   std::uint64_t cell_log_from_ = 1;         // the log holds every change from this version on
   std::size_t cell_log_keep_ = kCellLogKeep;
+  bool cell_log_on_ = true;
   std::uint64_t version_ = 0;
 };
 

@@ -14,12 +14,14 @@ enum BeamHit : std::uint8_t { kHitNone = 0, kHitWall = 1, kHitRobot = 2, kHitDro
 /// A fan of beams at fixed bearings relative to the heading.
 struct BeamFan {
   double range_m = 2.0;
+  double first_rad = 0.0;  ///< bearing of beam 0
+  double step_rad = 0.0;   ///< bearing increment
   std::vector<double> cos_bearing;  // (beams)
   std::vector<double> sin_bearing;  // (beams)
 
   BeamFan() = default;
   BeamFan(int beams, double first_bearing_rad, double step_rad, double range)
-      : range_m(range) {
+      : range_m(range), first_rad(first_bearing_rad), step_rad(step_rad) {
     for (int k = 0; k < beams; ++k) {
       const double b = first_bearing_rad + k * step_rad;
       cos_bearing.push_back(std::cos(b));

@@ -134,6 +134,8 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   } else {
     s.maps.assign(n, LocalMap(geo));
   }
+  // only range sharing merges from other maps' recent changes
+  for (LocalMap& m : s.maps) m.set_cell_log(sharing == SharingMode::range);
   SwarmCoverage coverage_count(world.reachable);
   comms::RangeSharing range_sharing(sharing == SharingMode::range ? n : 0);
 
@@ -158,8 +160,10 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   const std::int64_t need_explored = static_cast<std::int64_t>(
       std::ceil(spec.stop_explored_fraction * static_cast<double>(world.reachable_free) - 1e-9));
   const double reach_free = static_cast<double>(std::max<std::int64_t>(1, world.reachable_free));
-  const double index_cell = std::max({spec.sensor_range_m, spec.robot_force_range_m,
-                                      spec.sharing_range_m, 4 * spec.robot_radius_m});
+  // buckets of half the usual query radius: in a dense swarm a query then
+  // looks at about a third of the robots a bucket of the full radius would
+  const double index_cell = std::max(0.5 * std::max(spec.sensor_range_m, spec.robot_force_range_m),
+                                     4 * spec.robot_radius_m);
   const double max_step = (spec.k_fwd + spec.b_fwd) * dt * 1.0001 + 1e-9;
   const int period = spec.period_ticks();
   const int jitter = spec.jitter_ticks();

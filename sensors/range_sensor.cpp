@@ -3,10 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "engine/raycast.h"
 
 namespace swarmex::sensors {
+namespace {
+// per thread: the nearest robot hit on each beam of the scan in progress
+thread_local std::vector<double> t_robot_;
+}  // namespace
 
 double cast_to_wall(const OccupancyGrid& grid, double ox, double oy, double dx, double dy,
                     double max_t, bool& hit) {
@@ -65,14 +70,34 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
   }
   const double ch = std::cos(pose.theta);
   const double sh = std::sin(pose.theta);
-  for (int k = 0; k < fan.size(); ++k) {
+  const int beams = fan.size();
+  // the nearest robot body on each beam; a body is tried only on the beams
+  // that pass within its angular reach asin(r / d) (plus a margin far above
+  // rounding), which gives the same minimum as trying every beam
+  t_robot_.assign(static_cast<std::size_t>(beams), std::numeric_limits<double>::infinity());
+  for (int j : neighbours) {
+    const double rx = bodies.x[j] - pose.x;
+    const double ry = bodies.y[j] - pose.y;
+    const double d2 = rx * rx + ry * ry;
+    if (d2 <= bodies.radius_m * bodies.radius_m) continue;  // inside: no beam meets it
+    const double reach = std::asin(std::min(1.0, bodies.radius_m / std::sqrt(d2))) + 1e-6;
+    const double bearing = std::atan2(ry, rx) - pose.theta;
+    for (double wrap : {-2 * std::numbers::pi, 0.0, 2 * std::numbers::pi}) {
+      const double lo = std::ceil((bearing + wrap - reach - fan.first_rad) / fan.step_rad);
+      const double hi = std::floor((bearing + wrap + reach - fan.first_rad) / fan.step_rad);
+      for (int k = std::max(0, static_cast<int>(std::max(lo, -1.0)));
+           k <= std::min(beams - 1, static_cast<int>(std::min(hi, static_cast<double>(beams)))); ++k) {
+        double dx, dy;
+        fan.direction(ch, sh, k, dx, dy);
+        t_robot_[k] = std::min(t_robot_[k], ray_circle(pose.x, pose.y, dx, dy, bodies.x[j],
+                                                         bodies.y[j], bodies.radius_m));
+      }
+    }
+  }
+  for (int k = 0; k < beams; ++k) {
     double dx, dy;
     fan.direction(ch, sh, k, dx, dy);
-    double t_robot = std::numeric_limits<double>::infinity();
-    for (int j : neighbours) {
-      t_robot = std::min(t_robot, ray_circle(pose.x, pose.y, dx, dy, bodies.x[j], bodies.y[j],
-                                             bodies.radius_m));
-    }
+    const double t_robot = t_robot_[k];
     const double limit = std::min(max_range, t_robot);
     // walk the ground truth to the first wall, keeping the cells entered
     const std::size_t first = out.cells.size();

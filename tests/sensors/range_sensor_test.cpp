@@ -2,7 +2,9 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <random>
 
 using namespace swarmex;
 using namespace swarmex::sensors;
@@ -115,4 +117,40 @@ TEST_CASE("range noise and dropout are seeded, reproducible and of the set size"
   CHECK(static_cast<double>(dropped) / total == Approx(0.2).margin(0.02));
   CHECK(sum_err / returns == Approx(0.0).margin(0.005));
   CHECK(std::sqrt(sum_sq / returns) == Approx(0.05).epsilon(0.1));
+}
+
+TEST_CASE("robot hits equal trying every body on every beam, in dense swarms", "[sensor]") {
+  const OccupancyGrid g(GridGeometry{400, 400, 0.02});
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> pos(2.5, 5.5), ang(-std::numbers::pi, std::numbers::pi);
+  for (const RangeSensorModel& m : {model(), RangeSensorModel{BeamFan(12, -0.6, 0.1, 2.0), 0.06, 0, 0},
+                                    RangeSensorModel{BeamFan(36, 0.0, std::numbers::pi / 18, 2.0), 0.06, 0, 0}}) {
+    for (int round = 0; round < 20; ++round) {
+      std::vector<double> x, y;
+      for (int i = 0; i < 150; ++i) {
+        x.push_back(pos(rng));
+        y.push_back(pos(rng));
+      }
+      SpatialIndex index;
+      index.build(x.data(), y.data(), 150, 2.1, 8, 8);
+      const RandomStream r(1, 0, Purpose::range_noise);
+      const Pose pose{x[0], y[0], ang(rng)};
+      Scan s;
+      std::vector<int> scratch;
+      scan(m, g, RobotBodies{x.data(), y.data(), &index, 0.06}, 0, pose, r, r, 0, s, scratch);
+      const double ch = std::cos(pose.theta), sh = std::sin(pose.theta);
+      for (int k = 0; k < m.fan.size(); ++k) {
+        double dx, dy;
+        m.fan.direction(ch, sh, k, dx, dy);
+        double t = std::numeric_limits<double>::infinity();
+        for (int j = 1; j < 150; ++j) t = std::min(t, ray_circle(pose.x, pose.y, dx, dy, x[j], y[j], 0.06));
+        bool wall = false;
+        const double w = cast_to_wall(g, pose.x, pose.y, dx, dy, std::min(2.0, t), wall);
+        const double expect = wall ? w : std::min(2.0, t);
+        INFO("round " << round << " beam " << k);
+        REQUIRE(s.range_m[k] == expect);
+        REQUIRE(s.hit[k] == (wall ? kHitWall : (t <= 2.0 ? kHitRobot : kHitNone)));
+      }
+    }
+  }
 }
