@@ -14,6 +14,7 @@ add_executable(swarmex_tests
   engine/study_test.cpp
   engine/settle_test.cpp
   engine/scale_test.cpp
+  engine/golden_test.cpp
   e2e/study_cli_test.cpp
   e2e/report_cli_test.cpp
   sensors/range_sensor_test.cpp

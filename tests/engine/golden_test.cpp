@@ -1,0 +1,22 @@
+// Golden digests: 30 s of the default scenario in each sharing mode. A change
+// that alters any trial's results fails here; if it is meant, update the
+// digests, say so in CHANGELOG.md, and re-run docs/findings.md.
+
+#include <catch2/catch.hpp>
+
+#include "engine/trial.h"
+
+using namespace swarmex;
+
+TEST_CASE("the default scenario's results are pinned", "[golden]") {
+  struct Golden {
+    const char* mode;
+    std::uint64_t digest;
+  };
+  for (const Golden g : {Golden{"none", 0x275921c210d8e708ULL}, Golden{"range", 0x4a4a48f9c077cc4eULL},
+                         Golden{"global", 0x378c2e3f9250df19ULL}}) {
+    INFO(g.mode);
+    const World w = prepare_world(parse_scenario("", "golden", {"time_limit_s=30", std::string("sharing.mode=") + g.mode}));
+    CHECK(run_trial(w, 1).summary.digest == g.digest);
+  }
+}
