@@ -34,7 +34,16 @@ void LocalMap::note_change(std::int32_t cell, std::uint8_t before, std::uint8_t 
   }
 }
 
-void LocalMap::trim_cell_log() {
+void LocalMap::trim_logs() {
+  // the tile log needs only each tile's latest entry (older ones are
+  // skipped when read), so it never holds more than about twice the tiles
+  if (change_log_.size() > 2 * static_cast<std::size_t>(std::max(64, known_tiles_))) {
+    std::size_t w = 0;
+    for (const TileStamp& e : change_log_) {
+      if (tile_version_[e.tile] == e.version) change_log_[w++] = e;
+    }
+    change_log_.resize(w);
+  }
   if (cell_log_.size() <= 2 * cell_log_keep_) return;
   // keep the newest entries, cut at a version boundary
   std::size_t cut = cell_log_.size() - cell_log_keep_;
@@ -45,7 +54,7 @@ void LocalMap::trim_cell_log() {
 }
 
 void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
-  trim_cell_log();
+  trim_logs();
   ++version_;
   auto set = [&](std::int32_t cell, std::uint8_t value) {
     const std::uint8_t before = cells_[cell];
@@ -73,7 +82,7 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
 
 void LocalMap::apply(const CellUpdate* updates, std::size_t count,
                      std::vector<CellChange>* changes) {
-  trim_cell_log();
+  trim_logs();
   ++version_;
   for (std::size_t k = 0; k < count; ++k) {
     const CellUpdate u = updates[k];

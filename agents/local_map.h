@@ -138,7 +138,7 @@ class LocalMap {
     return (iy >> kTileShift) * tiles_x_ + (ix >> kTileShift);
   }
   void compact_frontiers();
-  void trim_cell_log();
+  void trim_logs();
   // records one cell's change: frontier list, tile stamps, known counts
   void note_change(std::int32_t cell, std::uint8_t before, std::uint8_t after);
 
