@@ -14,6 +14,11 @@ constexpr int kExitBadInput = 2;
 
 using Action = std::function<int()>;
 
+/// The command line this process was started with, as a shell would take it
+/// (for the provenance of the files it writes).
+[[nodiscard]] const std::string& command_line();
+void set_command_line(int argc, char** argv);
+
 Action add_run_command(CLI::App& app);
 Action add_info_command(CLI::App& app);
 Action add_map_command(CLI::App& app);

@@ -10,8 +10,29 @@
 #include "engine/cli/commands.h"
 #include "engine/error.h"
 
+namespace swarmex::cli {
+namespace {
+std::string g_command_line;
+}
+
+const std::string& command_line() { return g_command_line; }
+
+void set_command_line(int argc, char** argv) {
+  g_command_line = "swarmex";
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    const bool plain = !arg.empty() && arg.find_first_of(" \t\n'\"\\$`*?[]{}()<>|&;") == std::string::npos;
+    std::string quoted = "'";
+    for (char c : arg) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    g_command_line += " " + (plain ? arg : quoted + "'");
+  }
+}
+
+}  // namespace swarmex::cli
+
 int main(int argc, char** argv) {
   using namespace swarmex::cli;
+  set_command_line(argc, argv);
   // swarmex reports HDF5 failures itself; the library's own stack dumps only confuse
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   CLI::App app{"swarmex: seeded, reproducible swarm-robot exploration studies"};

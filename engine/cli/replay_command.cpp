@@ -90,9 +90,7 @@ Action add_replay_command(CLI::App& app) {
                 << ", study made by " << plan.engine_version << ")\n";
       return kExitInternal;
     }
-    write_trial_outputs(world, stored->seed, result, o->out, o->png, wall, threads,
-                        "swarmex replay " + o->study + " --config " + o->config + " --trial " +
-                            std::to_string(o->trial));
+    write_trial_outputs(world, stored->seed, result, o->out, o->png, wall, threads, command_line());
     print_summary_line(world, stored->seed, result, wall);
     fmt::print("replayed '{}' trial {}: digest {} matches the study\n", config->label, o->trial,
                digest_hex(result.summary.digest));

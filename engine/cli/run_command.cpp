@@ -31,7 +31,7 @@ struct RunOptions {
   bool profile = false;
 };
 
-int run(const RunOptions& o, const std::string& command_line) {
+int run(const RunOptions& o) {
   Spec spec = load_scenario(o.scenario, o.sets);
   if (!o.seed.empty()) {
     apply_setting(spec, "seed", o.seed, {"--seed " + o.seed, 0});
@@ -61,7 +61,7 @@ int run(const RunOptions& o, const std::string& command_line) {
 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   write_trial_outputs(world, static_cast<std::uint64_t>(spec.seed), result, o.out, o.png, wall,
-                      threads, command_line);
+                      threads, command_line());
   print_summary_line(world, static_cast<std::uint64_t>(spec.seed), result, wall);
   if (o.profile) {
     double total = 0;
@@ -89,13 +89,7 @@ Action add_run_command(CLI::App& app) {
   cmd->add_option("--png", o->png, "write an image of the swarm's map and trails");
   cmd->add_flag("--quiet", o->quiet, "no progress line");
   cmd->add_flag("--profile", o->profile, "print the time spent in each phase");
-  return [o, &app] {
-    std::string line = "swarmex run";
-    (void)app;
-    if (!o->scenario.empty()) line += " " + o->scenario;
-    for (const auto& s : o->sets) line += " --set " + s;
-    return run(*o, line);
-  };
+  return [o] { return run(*o); };
 }
 
 }  // namespace swarmex::cli

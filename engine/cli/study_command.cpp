@@ -50,8 +50,7 @@ Action add_study_command(CLI::App& app) {
     opt.resume = o->resume;
     opt.shard = parse_shard(o->shard);
     opt.quiet = o->quiet;
-    opt.command = "swarmex study " + o->file + " --out " + o->out +
-                  (o->trials ? " --trials " + std::to_string(o->trials) : "") + " --shard " + o->shard;
+    opt.command = command_line();
     const StudyRunReport r = run_study(study, o->out, opt);
     fmt::print("{}: {} configurations, {}/{} trials done ({} run now) in {:.1f} s{}\n", o->out,
                study.configs.size(), r.trials_done, r.trials_planned, r.trials_run, r.wall_seconds,
@@ -124,11 +123,9 @@ Action add_merge_command(CLI::App& app) {
     for (const PlannedConfig& c : plan.configs) grids.push_back(read_study_map(o->inputs.front(), c.id));
     std::vector<const OccupancyGrid*> maps;
     for (const OccupancyGrid& g : grids) maps.push_back(&g);
-    std::string command = "swarmex merge";
-    for (const auto& in : o->inputs) command += " " + in;
     AtomicFile file(o->out);
     {
-      StudyFileWriter w(file.temp_path(), merged, maps, make_provenance(0.0, 1, command));
+      StudyFileWriter w(file.temp_path(), merged, maps, make_provenance(0.0, 1, command_line()));
       for (const TrialRecord& r : all) w.write(r);
       w.close(0.0);
     }
