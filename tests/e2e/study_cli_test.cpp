@@ -30,6 +30,12 @@ map = ["square", "caves"]
 sharing = [{ mode = "none" }, { mode = "range", range_m = 2.0 }]
 )";
 
+// 2 maps x `trials` trials of 4 robots for 20 s
+std::string two_maps_study(int trials) {
+  return "seed = 8\ntrials = " + std::to_string(trials) +
+         "\n[scenario]\nrobots = 4\ntime_limit_s = 20\n[axes]\nmap = [\"square\", \"caves\"]\n";
+}
+
 // starts `swarmex study` on one thread in a child process, to be killed
 pid_t start_study(const std::string& study, const std::string& out) {
   const pid_t pid = fork();
@@ -230,14 +236,7 @@ TEST_CASE("bad study input exits 2 and writes nothing", "[e2e][study][bad-input]
 TEST_CASE("a study killed at any moment from its very start resumes to the same file",
           "[e2e][study][resume]") {
   const std::string dir = temp_dir("study-early-kill");
-  const std::string study = write_file(dir, "s.toml", R"(seed = 8
-trials = 4
-[scenario]
-robots = 4
-time_limit_s = 20
-[axes]
-map = ["square", "caves"]
-)");
+  const std::string study = write_file(dir, "s.toml", two_maps_study(4));
   REQUIRE(swarmex_cli("study --quiet " + study + " --out " + dir + "/ref.h5").code == 0);
   for (int delay_ms : {0, 2, 5, 10, 20, 40, 80, 160}) {
     INFO("killed after " << delay_ms << " ms");
@@ -256,14 +255,7 @@ map = ["square", "caves"]
 TEST_CASE("a study that cannot write its file fails loudly and keeps its journal",
           "[e2e][study][resume]") {
   const std::string dir = temp_dir("study-full-disk");
-  const std::string study = write_file(dir, "s.toml", R"(seed = 8
-trials = 30
-[scenario]
-robots = 4
-time_limit_s = 20
-[axes]
-map = ["square", "caves"]
-)");
+  const std::string study = write_file(dir, "s.toml", two_maps_study(30));
   REQUIRE(swarmex_cli("study --quiet " + study + " --out " + dir + "/ref.h5").code == 0);
   // a file size limit of 64 KiB: the HDF5 file (two 500 x 500 maps and
   // coverage rows, about 120 KiB) cannot be finished, the journal can
