@@ -11,6 +11,24 @@ namespace swarmex::sensors {
 namespace {
 // per thread: the nearest robot hit on each beam of the scan in progress
 thread_local std::vector<double> t_robot_;
+
+// atan2 to within 0.0038 rad (a rational approximation): only used to pick
+// candidate beams, with a margin above its error, never for a result
+double rough_atan2(double y, double x) {
+  constexpr double pi = std::numbers::pi;
+  const double ax = std::fabs(x), ay = std::fabs(y);
+  if (ax == 0.0 && ay == 0.0) return 0.0;
+  double a;
+  if (ax >= ay) {
+    const double q = ay / ax;
+    a = q * (pi / 4 + 0.273 * (1 - q));
+  } else {
+    const double q = ax / ay;
+    a = pi / 2 - q * (pi / 4 + 0.273 * (1 - q));
+  }
+  if (x < 0) a = pi - a;
+  return y < 0 ? -a : a;
+}
 }  // namespace
 
 double cast_to_wall(const OccupancyGrid& grid, double ox, double oy, double dx, double dy,
@@ -72,16 +90,18 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
   const double sh = std::sin(pose.theta);
   const int beams = fan.size();
   // the nearest robot body on each beam; a body is tried only on the beams
-  // that pass within its angular reach asin(r / d) (plus a margin far above
-  // rounding), which gives the same minimum as trying every beam
+  // that pass within its angular reach asin(r / d) (bounded from above, with
+  // a margin), which gives the same minimum as trying every beam
   t_robot_.assign(static_cast<std::size_t>(beams), std::numeric_limits<double>::infinity());
   for (int j : neighbours) {
     const double rx = bodies.x[j] - pose.x;
     const double ry = bodies.y[j] - pose.y;
     const double d2 = rx * rx + ry * ry;
     if (d2 <= bodies.radius_m * bodies.radius_m) continue;  // inside: no beam meets it
-    const double reach = std::asin(std::min(1.0, bodies.radius_m / std::sqrt(d2))) + 1e-6;
-    const double bearing = std::atan2(ry, rx) - pose.theta;
+    // asin(q) <= q + q^3 on [0, 1]; 0.005 rad covers rough_atan2's error
+    const double q = std::min(1.0, bodies.radius_m / std::sqrt(d2));
+    const double reach = q + q * q * q + 0.005;
+    const double bearing = rough_atan2(ry, rx) - pose.theta;
     for (double wrap : {-2 * std::numbers::pi, 0.0, 2 * std::numbers::pi}) {
       const double lo = std::ceil((bearing + wrap - reach - fan.first_rad) / fan.step_rad);
       const double hi = std::floor((bearing + wrap + reach - fan.first_rad) / fan.step_rad);
