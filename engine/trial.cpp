@@ -42,6 +42,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// per-robot buffers larger than this many entries are freed after use
+constexpr std::size_t kBufferKeep = 1 << 14;
+
 /// Everything that changes during a trial, as flat arrays by robot id.
 struct State {
   int n = 0;
@@ -228,6 +231,8 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       for_each_index(nd, grain, [&](int d) {
         const int i = s.due[d];
         s.maps[i].apply(s.shared[i].data(), s.shared[i].size(), &s.changes[i]);
+        // a first contact can copy a whole map: do not keep that much buffer
+        if (s.shared[i].capacity() > kBufferKeep) std::vector<CellUpdate>().swap(s.shared[i]);
       });
     } else if (sharing == SharingMode::global) {
       for (int i : s.due) {
@@ -288,6 +293,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     for (int i : s.due) {
       for (const CellChange& c : s.changes[i]) coverage_count.update(c);
       prof.cells_traversed += static_cast<std::int64_t>(s.scans[i].cells.size());
+      if (s.changes[i].capacity() > kBufferKeep) std::vector<CellChange>().swap(s.changes[i]);
     }
     prof.scans += nd;
     const std::int64_t covered = coverage_count.covered();
