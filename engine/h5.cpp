@@ -248,17 +248,6 @@ std::vector<std::string> attribute_names(hid_t obj) {
   return out;
 }
 
-std::vector<std::string> members(hid_t group) {
-  std::vector<std::string> out;
-  H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, nullptr,
-             [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
-               static_cast<std::vector<std::string>*>(data)->push_back(name);
-               return 0;
-             },
-             &out);
-  return out;
-}
-
 #define SWARMEX_H5_ARRAY(T)                                                                  \
   template void write_array<T>(hid_t, const std::string&, const std::vector<hsize_t>&,      \
                                const T*);                                                    \

@@ -92,7 +92,4 @@ void hard_link(hid_t file, const std::string& target, const std::string& link);
 /// Names of an object's attributes, alphabetically.
 [[nodiscard]] std::vector<std::string> attribute_names(hid_t obj);
 
-/// Names of the members of a group, in HDF5's (alphabetical) order.
-[[nodiscard]] std::vector<std::string> members(hid_t group);
-
 }  // namespace swarmex::h5
