@@ -105,6 +105,7 @@ class Study:
     axis_values: dict = field(default_factory=dict)   # axis -> [config.id -> pick index]
     axis_display: dict = field(default_factory=dict)  # axis -> {config id: text}
     axis_grouping: str = ""
+    shard: str = "0/1"
 
 
 def _s(v) -> str:
@@ -168,6 +169,8 @@ def load_study(path: str) -> Study:
         axes = [a for a in _s(f["axes"][()]).split("\n") if a.strip()] if "axes" in f else []
         study_text = _s(f["study"][()]) if "study" in f else ""
         configs = []
+        # a shard file holds only its slice; merging, not resuming, completes it
+        shard = _s(f["provenance"].attrs.get("shard", "0/1")) if "provenance" in f else "0/1"
         for name, g in f["configs"].items():
             if not isinstance(g, h5py.Group):
                 continue
@@ -203,7 +206,7 @@ def load_study(path: str) -> Study:
     configs.sort(key=lambda c: c.id)
     if not configs:
         raise StudyError(f"{path}: a swarmex study with no configurations")
-    st = Study(path=path, attrs=attrs, axes=axes, study_text=study_text, configs=configs)
+    st = Study(path=path, attrs=attrs, axes=axes, study_text=study_text, configs=configs, shard=shard)
     if sum(c.n_done for c in configs) == 0:
         raise StudyError(f"{path}: no finished trials yet (0 of {sum(c.planned for c in configs)} done); "
                          "nothing to report")
@@ -954,9 +957,14 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT,
     d.h(2, "Missing trials", anchor="missing-trials")
     if missing:
         part = [c for c in st.configs if c.n_missing]
+        if st.shard != "0/1":
+            advice = (f"This file is shard {st.shard} of the study: run the other shards "
+                      f"(`swarmex study STUDY.toml --shard i/N`) and join them with `swarmex merge`.")
+        else:
+            advice = (f"To finish the study, run `swarmex study STUDY.toml --out {shown} --resume` with the "
+                      f"study's TOML file (it runs only the missing trials).")
         d.p(f"{missing} of {planned} planned trials are missing ({done} done) in {len(part)} of "
-            f"{len(st.configs)} configurations. To finish the study, run `swarmex study STUDY.toml --out "
-            f"{shown} --resume` with the study's TOML file (it runs only the missing trials).")
+            f"{len(st.configs)} configurations. " + advice)
         d.table(["id", "label", "planned", "done", "missing"],
                 [[c.id, c.label, c.planned, c.n_done, c.n_missing] for c in part],
                 ["r", "l", "r", "r", "r"])

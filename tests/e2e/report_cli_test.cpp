@@ -89,5 +89,6 @@ controller = ["vf", "vf-frontier"]
   INFO(o.output);
   REQUIRE(o.code == 0);
   CHECK_THAT(slurp(dir + "/rep/report.md"), Catch::Contains("6 of 12 planned trials are missing"));
+  CHECK_THAT(slurp(dir + "/rep/report.md"), Catch::Contains("shard 0/2") && Catch::Contains("swarmex merge"));
   CHECK(swarmex_cli("report " + dir + "/nothing.h5 --out " + dir + "/rep2").code == 2);
 }
