@@ -51,19 +51,9 @@ void write_trial_file(const std::string& path, const World& world, std::uint64_t
 
   {
     Handle g = h5::create_group(root, "summary");
-    h5::set_attr(g.id(), "final_coverage", s.final_coverage);
-    h5::set_attr(g.id(), "t50_s", s.t50_s);
-    h5::set_attr(g.id(), "t90_s", s.t90_s);
-    h5::set_attr(g.id(), "t99_s", s.t99_s);
-    h5::set_attr(g.id(), "rate40", s.rate40);
-    h5::set_attr(g.id(), "settle_time_s", s.settle_time_s);
-    h5::set_attr(g.id(), "stop_time_s", s.stop_time_s);
+    for (const SummaryReal& f : kSummaryReals) h5::set_attr(g.id(), f.name, s.*f.field);
+    for (const SummaryCount& f : kSummaryCounts) h5::set_attr(g.id(), f.name, s.*f.field);
     h5::set_attr(g.id(), "stop_reason", std::string(to_string(s.stop_reason)));
-    h5::set_attr(g.id(), "collisions", s.collisions);
-    h5::set_attr(g.id(), "bumps", s.bumps);
-    h5::set_attr(g.id(), "control_steps", s.control_steps);
-    h5::set_attr(g.id(), "messages", s.messages);
-    h5::set_attr(g.id(), "bytes", s.bytes);
     h5::set_attr(g.id(), "reachable_cells", world.reachable_free);
     h5::set_attr(g.id(), "q_wall", world.forces.q_wall);
     h5::set_attr(g.id(), "q_frontier", world.forces.q_frontier);
@@ -140,19 +130,9 @@ TrialInfo read_trial_info(const std::string& path) {
   info.engine_version = h5::attr_string(root, "engine_version");
   h5::Handle g = h5::open_group(root, "summary");
   TrialSummary& s = info.summary;
-  s.final_coverage = h5::attr_double(g.id(), "final_coverage");
-  s.t50_s = h5::attr_double(g.id(), "t50_s");
-  s.t90_s = h5::attr_double(g.id(), "t90_s");
-  s.t99_s = h5::attr_double(g.id(), "t99_s");
-  s.rate40 = h5::attr_double(g.id(), "rate40");
-  s.settle_time_s = h5::attr_double(g.id(), "settle_time_s");
-  s.stop_time_s = h5::attr_double(g.id(), "stop_time_s");
+  for (const SummaryReal& f : kSummaryReals) s.*f.field = h5::attr_double(g.id(), f.name);
+  for (const SummaryCount& f : kSummaryCounts) s.*f.field = h5::attr_int(g.id(), f.name);
   info.stop_reason = h5::attr_string(g.id(), "stop_reason");
-  s.collisions = h5::attr_int(g.id(), "collisions");
-  s.bumps = h5::attr_int(g.id(), "bumps");
-  s.control_steps = h5::attr_int(g.id(), "control_steps");
-  s.messages = h5::attr_int(g.id(), "messages");
-  s.bytes = h5::attr_int(g.id(), "bytes");
   h5::Handle p = h5::open_group(root, "provenance");
   info.wall_seconds = h5::attr_double(p.id(), "wall_seconds");
   info.real_time_factor = h5::attr_double(p.id(), "real_time_factor");

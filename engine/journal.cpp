@@ -107,12 +107,10 @@ std::string encode_record(const TrialRecord& r) {
   o.put(r.config);
   o.put(r.trial);
   o.put(r.seed);
-  for (double v : {s.final_coverage, s.t50_s, s.t90_s, s.t99_s, s.rate40, s.settle_time_s,
-                   s.stop_time_s, r.wall_seconds}) {
-    o.put(v);
-  }
+  for (const SummaryReal& f : kSummaryReals) o.put(s.*f.field);
+  o.put(r.wall_seconds);
   o.put<std::int32_t>(static_cast<std::int32_t>(s.stop_reason));
-  for (std::int64_t v : {s.collisions, s.bumps, s.control_steps, s.messages, s.bytes}) o.put(v);
+  for (const SummaryCount& f : kSummaryCounts) o.put(s.*f.field);
   o.put(s.digest);
   o.put<std::uint64_t>(r.coverage.size());
   for (double c : r.coverage) o.put(c);
@@ -125,14 +123,10 @@ TrialRecord decode_record(In in) {
   r.config = in.get<std::int32_t>();
   r.trial = in.get<std::int32_t>();
   r.seed = in.get<std::uint64_t>();
-  for (double* v : {&s.final_coverage, &s.t50_s, &s.t90_s, &s.t99_s, &s.rate40, &s.settle_time_s,
-                    &s.stop_time_s, &r.wall_seconds}) {
-    *v = in.get<double>();
-  }
+  for (const SummaryReal& f : kSummaryReals) s.*f.field = in.get<double>();
+  r.wall_seconds = in.get<double>();
   s.stop_reason = static_cast<StopReason>(in.get<std::int32_t>());
-  for (std::int64_t* v : {&s.collisions, &s.bumps, &s.control_steps, &s.messages, &s.bytes}) {
-    *v = in.get<std::int64_t>();
-  }
+  for (const SummaryCount& f : kSummaryCounts) s.*f.field = in.get<std::int64_t>();
   s.digest = in.get<std::uint64_t>();
   const auto n = in.get<std::uint64_t>();
   if (n > 100000000) throw std::runtime_error("bad record");

@@ -11,6 +11,7 @@
 #include <variant>
 
 #include "engine/error.h"
+#include "engine/text.h"
 
 namespace swarmex {
 namespace {
@@ -129,15 +130,6 @@ std::string format_double(double v) {
   return s;
 }
 
-std::string quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
-
 std::string format_bound(double v) {
   std::ostringstream os;
   os << v;
@@ -186,8 +178,8 @@ void set_value(Spec& spec, const KeyDef& k, const toml::node& n, const SourceLoc
           if (!k.choices.empty() &&
               std::find(k.choices.begin(), k.choices.end(), *s) == k.choices.end()) {
             std::string list;
-            for (const auto& c : k.choices) list += (list.empty() ? "" : ", ") + quote(c);
-            fail(at, k.name, "unknown value " + quote(*s) + ": expected one of " + list);
+            for (const auto& c : k.choices) list += (list.empty() ? "" : ", ") + quote_text(c);
+            fail(at, k.name, "unknown value " + quote_text(*s) + ": expected one of " + list);
           }
           if (s->empty()) fail(at, k.name, "must not be empty");
           spec.*field = *s;
@@ -407,7 +399,7 @@ std::string to_toml(const Spec& spec) {
           } else if constexpr (std::is_same_v<F, double Spec::*>) {
             return format_double(spec.*field);
           } else if constexpr (std::is_same_v<F, std::string Spec::*>) {
-            return quote(spec.*field);
+            return quote_text(spec.*field);
           } else {
             return "[" + format_double(spec.world_width_m) + ", " +
                    format_double(spec.world_height_m) + "]";
@@ -451,7 +443,7 @@ std::vector<KeyInfo> scenario_keys() {
             info.default_value = format_double(defaults.*field);
           } else if constexpr (std::is_same_v<F, std::string Spec::*>) {
             info.type = "string";
-            info.default_value = quote(defaults.*field);
+            info.default_value = quote_text(defaults.*field);
           } else {
             info.type = "number or [w, h]";
             info.default_value = format_double(defaults.world_width_m);

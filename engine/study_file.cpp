@@ -11,11 +11,6 @@
 
 namespace swarmex {
 
-const char* const kStudyFloatFields[7] = {"final_coverage", "t50_s", "t90_s", "t99_s",
-                                          "rate40", "settle_time_s", "stop_time_s"};
-const char* const kStudyIntFields[5] = {"collisions", "bumps", "control_steps",
-                                        "messages", "bytes"};
-
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -24,23 +19,6 @@ std::string group_name(int c, std::size_t count) {
   std::string digits = std::to_string(c);
   const std::size_t width = std::max<std::size_t>(3, std::to_string(count ? count - 1 : 0).size());
   return std::string(width - std::min(width, digits.size()), '0') + digits;
-}
-
-double float_field(const TrialSummary& s, int k) {
-  const double v[7] = {s.final_coverage, s.t50_s, s.t90_s, s.t99_s, s.rate40, s.settle_time_s, s.stop_time_s};
-  return v[k];
-}
-void set_float_field(TrialSummary& s, int k, double v) {
-  double* f[7] = {&s.final_coverage, &s.t50_s, &s.t90_s, &s.t99_s, &s.rate40, &s.settle_time_s, &s.stop_time_s};
-  *f[k] = v;
-}
-std::int64_t int_field(const TrialSummary& s, int k) {
-  const std::int64_t v[5] = {s.collisions, s.bumps, s.control_steps, s.messages, s.bytes};
-  return v[k];
-}
-void set_int_field(TrialSummary& s, int k, std::int64_t v) {
-  std::int64_t* f[5] = {&s.collisions, &s.bumps, &s.control_steps, &s.messages, &s.bytes};
-  *f[k] = v;
 }
 
 std::string join_lines(const std::vector<std::string>& v) {
@@ -68,8 +46,8 @@ struct StudyFileWriter::Impl {
   h5::Handle file;
   struct Sets {
     h5::Handle done, seed, digest, stop_reason, coverage;
-    h5::Handle floats[7];
-    h5::Handle ints[5];
+    std::vector<h5::Handle> reals;   // kSummaryReals order
+    std::vector<h5::Handle> counts;  // kSummaryCounts order
   };
   std::vector<Sets> sets;
   std::vector<double> wall;  // (configs x trials)
@@ -141,8 +119,8 @@ StudyFileWriter::StudyFileWriter(const std::string& path, const StudyPlan& plan,
     s.seed = h5::create_dataset<std::uint64_t>(g.id(), "seed", {T}, 4096, 0);
     s.digest = h5::create_dataset<std::uint64_t>(g.id(), "digest", {T}, 4096, 0);
     s.stop_reason = h5::create_dataset<std::int32_t>(g.id(), "stop_reason", {T}, 4096, -1);
-    for (int k = 0; k < 7; ++k) s.floats[k] = h5::create_dataset<double>(g.id(), kStudyFloatFields[k], {T}, 4096, kNaN);
-    for (int k = 0; k < 5; ++k) s.ints[k] = h5::create_dataset<std::int64_t>(g.id(), kStudyIntFields[k], {T}, 4096, 0);
+    for (const SummaryReal& f : kSummaryReals) s.reals.push_back(h5::create_dataset<double>(g.id(), f.name, {T}, 4096, kNaN));
+    for (const SummaryCount& f : kSummaryCounts) s.counts.push_back(h5::create_dataset<std::int64_t>(g.id(), f.name, {T}, 4096, 0));
     s.coverage = h5::create_dataset<double>(g.id(), "coverage", {T, static_cast<hsize_t>(c.seconds)},
                                             std::max<hsize_t>(1, 65536 / c.seconds), kNaN);
     // every trial's seed is known up front
@@ -164,13 +142,11 @@ void StudyFileWriter::write(const TrialRecord& r) {
   h5::write_rows(s.digest.id(), row, 1, &r.summary.digest);
   const auto reason = static_cast<std::int32_t>(r.summary.stop_reason);
   h5::write_rows(s.stop_reason.id(), row, 1, &reason);
-  for (int k = 0; k < 7; ++k) {
-    const double v = float_field(r.summary, k);
-    h5::write_rows(s.floats[k].id(), row, 1, &v);
+  for (std::size_t k = 0; k < s.reals.size(); ++k) {
+    h5::write_rows(s.reals[k].id(), row, 1, &(r.summary.*kSummaryReals[k].field));
   }
-  for (int k = 0; k < 5; ++k) {
-    const std::int64_t v = int_field(r.summary, k);
-    h5::write_rows(s.ints[k].id(), row, 1, &v);
+  for (std::size_t k = 0; k < s.counts.size(); ++k) {
+    h5::write_rows(s.counts[k].id(), row, 1, &(r.summary.*kSummaryCounts[k].field));
   }
   h5::write_rows(s.coverage.id(), row, 1, r.coverage.data());
   impl_->wall[static_cast<std::size_t>(r.config) * impl_->plan.trials + r.trial] = r.wall_seconds;
@@ -239,8 +215,8 @@ StudyData read_study_file(const std::string& path) {
     const auto reason = h5::read_array<std::int32_t>(g.id(), "stop_reason");
     std::vector<std::vector<double>> floats;
     std::vector<std::vector<std::int64_t>> ints;
-    for (const char* f : kStudyFloatFields) floats.push_back(h5::read_array<double>(g.id(), f));
-    for (const char* f : kStudyIntFields) ints.push_back(h5::read_array<std::int64_t>(g.id(), f));
+    for (const SummaryReal& f : kSummaryReals) floats.push_back(h5::read_array<double>(g.id(), f.name));
+    for (const SummaryCount& f : kSummaryCounts) ints.push_back(h5::read_array<std::int64_t>(g.id(), f.name));
     const auto coverage = h5::read_array<double>(g.id(), "coverage");
     for (int t = 0; t < p.trials; ++t) {
       if (!done[t]) continue;
@@ -250,8 +226,8 @@ StudyData read_study_file(const std::string& path) {
       r.seed = seed[t];
       r.summary.digest = digest[t];
       r.summary.stop_reason = static_cast<StopReason>(reason[t]);
-      for (int k = 0; k < 7; ++k) set_float_field(r.summary, k, floats[k][t]);
-      for (int k = 0; k < 5; ++k) set_int_field(r.summary, k, ints[k][t]);
+      for (std::size_t k = 0; k < floats.size(); ++k) r.summary.*kSummaryReals[k].field = floats[k][t];
+      for (std::size_t k = 0; k < ints.size(); ++k) r.summary.*kSummaryCounts[k].field = ints[k][t];
       r.coverage.assign(coverage.begin() + static_cast<std::ptrdiff_t>(t) * pc.seconds,
                         coverage.begin() + static_cast<std::ptrdiff_t>(t + 1) * pc.seconds);
       if (!wall.empty()) r.wall_seconds = wall[c * p.trials + t];

@@ -50,9 +50,4 @@ struct StudyData {
 /// The stored ground truth of one configuration.
 [[nodiscard]] OccupancyGrid read_study_map(const std::string& path, int config);
 
-/// Summary datasets of a configuration group, by type (names are the
-/// TrialSummary fields as stored).
-extern const char* const kStudyFloatFields[7];
-extern const char* const kStudyIntFields[5];
-
 }  // namespace swarmex

@@ -11,7 +11,6 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
-#include <mutex>
 #include <optional>
 #include <set>
 #include <thread>

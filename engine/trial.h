@@ -56,6 +56,26 @@ struct TrialSummary {
   std::uint64_t digest = 0;
 };
 
+/// The summary's numbers by their stored names, in one fixed order: the
+/// trial file, the study file and the journal all read and write them here.
+struct SummaryReal {
+  const char* name;
+  double TrialSummary::*field;
+};
+struct SummaryCount {
+  const char* name;
+  std::int64_t TrialSummary::*field;
+};
+inline constexpr SummaryReal kSummaryReals[] = {
+    {"final_coverage", &TrialSummary::final_coverage}, {"t50_s", &TrialSummary::t50_s},
+    {"t90_s", &TrialSummary::t90_s},                   {"t99_s", &TrialSummary::t99_s},
+    {"rate40", &TrialSummary::rate40},                 {"settle_time_s", &TrialSummary::settle_time_s},
+    {"stop_time_s", &TrialSummary::stop_time_s}};
+inline constexpr SummaryCount kSummaryCounts[] = {
+    {"collisions", &TrialSummary::collisions},       {"bumps", &TrialSummary::bumps},
+    {"control_steps", &TrialSummary::control_steps}, {"messages", &TrialSummary::messages},
+    {"bytes", &TrialSummary::bytes}};
+
 struct TrialResult {
   TrialSummary summary;
   double tick_s = 0.05;

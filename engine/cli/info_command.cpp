@@ -11,6 +11,7 @@
 #include "engine/error.h"
 #include "engine/hdf5_io.h"
 #include "engine/journal.h"
+#include "engine/text.h"
 #include "engine/study_file.h"
 
 namespace swarmex::cli {
@@ -20,20 +21,7 @@ std::string json_number(double v) {
   return std::isfinite(v) ? fmt::format("{}", v) : std::string("null");
 }
 
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      out += fmt::format("\\u{:04x}", static_cast<int>(c));
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
+std::string json_string(const std::string& s) { return quote_text(s); }
 
 int study_info(const std::string& path, bool json) {
   // while a study runs, or after it was killed, the journal is the truth

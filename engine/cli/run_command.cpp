@@ -5,10 +5,7 @@
 #include <spdlog/fmt/fmt.h>
 
 #include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <iostream>
 
 #include "engine/cli/commands.h"
 #include "engine/cli/trial_output.h"

@@ -5,16 +5,11 @@
 #include <fstream>
 
 #include "test_paths.h"
+#include "test_support.h"
 
 using namespace swarmex;
 
-namespace {
-double wall_fraction(const OccupancyGrid& g) {
-  double walls = 0;
-  for (auto c : g.cells()) walls += c;
-  return walls / static_cast<double>(g.cells().size());
-}
-}  // namespace
+using test::wall_fraction;
 
 TEST_CASE("a grid written as PNG reads back cell for cell", "[png]") {
   OccupancyGrid g(GridGeometry{37, 23, 0.02});

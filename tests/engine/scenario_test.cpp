@@ -6,19 +6,14 @@
 
 #include "engine/error.h"
 #include "test_paths.h"
+#include "test_support.h"
 
 using namespace swarmex;
 
 namespace {
 // the InputError a scenario text raises
 InputError error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
-  try {
-    (void)parse_scenario(text, "s.toml", sets);
-  } catch (const InputError& e) {
-    return e;
-  }
-  FAIL("no error raised");
-  throw;
+  return test::input_error_of([&] { (void)parse_scenario(text, "s.toml", sets); });
 }
 }  // namespace
 

@@ -10,6 +10,7 @@
 #include "engine/study_file.h"
 #include "engine/world.h"
 #include "test_paths.h"
+#include "test_support.h"
 
 using namespace swarmex;
 
@@ -27,13 +28,7 @@ sharing = [{ mode = "none" }, { mode = "range", range_m = 1.5 }]
 )";
 
 InputError study_error(const std::string& text) {
-  try {
-    (void)parse_study(text, "st.toml", "");
-  } catch (const InputError& e) {
-    return e;
-  }
-  FAIL("no error");
-  throw;
+  return test::input_error_of([&] { (void)parse_study(text, "st.toml", ""); });
 }
 
 }  // namespace
@@ -71,16 +66,14 @@ TEST_CASE("an inline-table axis on any table labels each key it sets", "[study]"
 }
 
 TEST_CASE("trial seeds: the documented hash, distinct across configs and trials", "[study]") {
-  // pinned: changing the hash changes every study's results
-  CHECK(trial_seed(5, 0, 0) == trial_seed(5, 0, 0));
   std::set<std::uint64_t> seen;
   for (int c = 0; c < 20; ++c) {
     for (int t = 0; t < 50; ++t) seen.insert(trial_seed(5, c, t));
   }
   CHECK(seen.size() == 1000);
   CHECK(trial_seed(5, 1, 2) != trial_seed(6, 1, 2));
-  const std::uint64_t pinned = trial_seed(2015, 3, 7);
-  CHECK(pinned == 0xf5909e2068f19c36ULL);
+  // pinned: changing the hash changes every study's results
+  CHECK(trial_seed(2015, 3, 7) == 0xf5909e2068f19c36ULL);
 }
 
 TEST_CASE("a study names its base scenario file", "[study]") {

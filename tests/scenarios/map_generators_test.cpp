@@ -4,18 +4,14 @@
 
 #include "engine/png_io.h"
 #include "test_paths.h"
+#include "test_support.h"
 
 using namespace swarmex;
 
 namespace {
 const GridGeometry kSeed{500, 500, 0.02};
-
-double wall_fraction(const OccupancyGrid& g) {
-  double w = 0;
-  for (auto c : g.cells()) w += c;
-  return w / static_cast<double>(g.cells().size());
-}
 }  // namespace
+using test::wall_fraction;
 
 TEST_CASE("generators are pure functions of geometry and seed", "[maps]") {
   for (const std::string& name : builtin_map_names()) {
