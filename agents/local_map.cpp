@@ -1,129 +1,267 @@
 #include "agents/local_map.h"
 
-#include <cmath>
-
+#include <algorithm>
 
 namespace swarmex {
 
-LocalMap::LocalMap(const GridGeometry& geometry, std::size_t cell_log_keep)
+LocalMap::LocalMap(const GridGeometry& geometry)
     : geometry_(geometry),
-      cells_(static_cast<std::size_t>(geometry.cell_count()), kUnknown),
-      tiles_x_((geometry.width + kTileSize - 1) >> kTileShift),
-      tiles_y_((geometry.height + kTileSize - 1) >> kTileShift),
-      tile_version_(static_cast<std::size_t>(tiles_x_) * tiles_y_, 0),
-      tile_known_(static_cast<std::size_t>(tiles_x_) * tiles_y_, 0),
-      cell_log_keep_(cell_log_keep) {}
-
-void LocalMap::note_change(std::int32_t cell, std::uint8_t before, std::uint8_t after) {
-  const int tile = tile_of(cell);
-  if (tile_version_[tile] != version_) {
-    tile_version_[tile] = version_;
-    if (cell_log_on_) change_log_.push_back({version_, tile});
-  }
-  if (after < before && (drop_log_.empty() || drop_log_.back().version != version_ ||
-                         drop_log_.back().tile != tile)) {
-    drop_log_.push_back({version_, tile});
-  }
-  if (cell_log_on_) cell_log_.push_back({version_, cell});
-  if (before == kUnknown && tile_known_[tile]++ == 0) ++known_tiles_;
-  if (before == kFrontier) ++frontier_dead_;
-  if (after == kFrontier) {
-    frontier_.push_back(cell);
-    frontier_x_.push_back(geometry_.center_x(cell % geometry_.width));
-    frontier_y_.push_back(geometry_.center_y(cell / geometry_.width));
-  }
+      tiles_x_((geometry.width + Tile::kSize - 1) >> Tile::kShift),
+      tiles_y_((geometry.height + Tile::kSize - 1) >> Tile::kShift),
+      blocks_x_((tiles_x_ + (1 << kBlockShift) - 1) >> kBlockShift) {
+  const int blocks_y = (tiles_y_ + (1 << kBlockShift) - 1) >> kBlockShift;
+  blocks_.resize(static_cast<std::size_t>(blocks_x_) * blocks_y);
 }
 
-void LocalMap::trim_logs() {
-  // the tile log needs only each tile's latest entry (older ones are
-  // skipped when read), so it never holds more than about twice the tiles
-  if (change_log_.size() > 2 * static_cast<std::size_t>(std::max(64, known_tiles_))) {
-    std::size_t w = 0;
-    for (const TileStamp& e : change_log_) {
-      if (tile_version_[e.tile] == e.version) change_log_[w++] = e;
-    }
-    change_log_.resize(w);
+LocalMap::LocalMap(const LocalMap& other)
+    : geometry_(other.geometry_),
+      tiles_x_(other.tiles_x_),
+      tiles_y_(other.tiles_y_),
+      blocks_x_(other.blocks_x_),
+      blocks_(other.blocks_.size()),
+      block_list_(other.block_list_),
+      frontier_count_(other.frontier_count_),
+      known_tiles_(other.known_tiles_),
+      version_(other.version_),
+      change_log_(other.change_log_),
+      change_log_from_(other.change_log_from_),
+      drop_log_(other.drop_log_),
+      drop_log_compacted_(other.drop_log_compacted_) {
+  for (int b : block_list_) blocks_[b] = std::make_unique<Block>(*other.blocks_[b]);
+}
+
+LocalMap& LocalMap::operator=(const LocalMap& other) {
+  if (this != &other) *this = LocalMap(other);
+  return *this;
+}
+
+LocalMap::Block& LocalMap::block(int b) {
+  if (!blocks_[b]) {
+    blocks_[b] = std::make_unique<Block>();
+    block_list_.insert(std::lower_bound(block_list_.begin(), block_list_.end(), b), b);
   }
-  if (cell_log_.size() <= 2 * cell_log_keep_) return;
-  // keep the newest entries, cut at a version boundary
-  std::size_t cut = cell_log_.size() - cell_log_keep_;
-  while (cut > 0 && cell_log_[cut - 1].version == cell_log_[cut].version) --cut;
-  if (cut == 0) return;
-  cell_log_from_ = cell_log_[cut].version;
-  cell_log_.erase(cell_log_.begin(), cell_log_.begin() + static_cast<std::ptrdiff_t>(cut));
+  return *blocks_[b];
+}
+
+void LocalMap::note_tile(int b, int slot, int known_before, int frontiers_before) {
+  Block& blk = *blocks_[b];
+  const Tile& t = *blk.tiles[slot].get();
+  if (blk.version[slot] != version_) {
+    change_log_.push_back({version_, (b << (2 * kBlockShift)) | slot});
+    if (change_log_.size() > 2 * kChangeLogKeep) {
+      // keep the newest entries, cut at a version boundary
+      std::size_t cut = change_log_.size() - kChangeLogKeep;
+      while (cut > 0 && change_log_[cut - 1].version == change_log_[cut].version) --cut;
+      change_log_from_ = change_log_[cut].version;
+      change_log_.erase(change_log_.begin(), change_log_.begin() + static_cast<std::ptrdiff_t>(cut));
+    }
+  }
+  blk.version[slot] = version_;
+  blk.max_version = version_;
+  if (known_before == 0 && t.known > 0) ++known_tiles_;
+  frontier_count_ += t.frontiers - frontiers_before;
+  const std::uint64_t bit = std::uint64_t{1} << (slot & 63);
+  if (t.frontiers > 0) blk.frontier_mask[slot >> 6] |= bit;
+  else blk.frontier_mask[slot >> 6] &= ~bit;
+}
+
+void LocalMap::note_drop(int tile) {
+  if (!drop_log_.empty() && drop_log_.back().version == version_ && drop_log_.back().tile == tile) return;
+  drop_log_.push_back({version_, tile});
+  if (drop_log_.size() <= 2 * drop_log_compacted_ + 256) return;
+  // only each tile's latest drop is ever needed
+  std::vector<TileStamp> latest = drop_log_;
+  std::sort(latest.begin(), latest.end(), [](const TileStamp& a, const TileStamp& b) {
+    return a.tile != b.tile ? a.tile < b.tile : a.version > b.version;
+  });
+  latest.erase(std::unique(latest.begin(), latest.end(),
+                           [](const TileStamp& a, const TileStamp& b) { return a.tile == b.tile; }),
+               latest.end());
+  std::sort(latest.begin(), latest.end(), [](const TileStamp& a, const TileStamp& b) {
+    return a.version != b.version ? a.version < b.version : a.tile < b.tile;
+  });
+  drop_log_ = std::move(latest);
+  drop_log_compacted_ = drop_log_.size();
+}
+
+/// Writes cells one at a time, keeping the tile it is in at hand (a beam's
+/// cells run through a few tiles in order) and doing the map's per-tile
+/// bookkeeping once per visit. A tile is made writable (allocated, or copied
+/// if shared) only when a cell in it actually changes.
+class LocalMap::Writer {
+ public:
+  Writer(LocalMap& map, std::vector<CellChange>* changes) : m_(map), changes_(changes) {}
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+  ~Writer() { flush(); }
+
+  std::uint8_t get(int ix, int iy) {
+    focus(ix, iy);
+    const Tile* t = ref_ == nullptr ? nullptr : ref_->get();
+    return t == nullptr ? std::uint8_t{kUnknown} : t->get(ix & (Tile::kSize - 1), iy & (Tile::kSize - 1));
+  }
+
+  void set(int ix, int iy, std::uint8_t value) {
+    const std::uint8_t before = get(ix, iy);
+    if (before == value) return;
+    if (tile_ == nullptr) make_writable();
+    tile_->set(ix & (Tile::kSize - 1), iy & (Tile::kSize - 1), value);
+    if (before == kUnknown) ++tile_->known;
+    if (before == kFrontier) --tile_->frontiers;
+    if (value == kFrontier) ++tile_->frontiers;
+    if (value < before) m_.note_drop(ty_ * m_.tiles_x_ + tx_);
+    if (changes_ != nullptr) changes_->push_back({m_.geometry_.index(ix, iy), before, value});
+  }
+
+ private:
+  void focus(int ix, int iy) {
+    const int tx = ix >> Tile::kShift, ty = iy >> Tile::kShift;
+    if (tx == tx_ && ty == ty_) return;
+    flush();
+    tx_ = tx;
+    ty_ = ty;
+    b_ = (ty >> kBlockShift) * m_.blocks_x_ + (tx >> kBlockShift);
+    slot_ = slot_of_xy(tx, ty);
+    Block* blk = m_.blocks_[b_].get();
+    ref_ = blk == nullptr ? nullptr : &blk->tiles[slot_];
+  }
+  void make_writable() {
+    if (ref_ == nullptr) ref_ = &m_.block(b_).tiles[slot_];
+    if (!*ref_) *ref_ = TileRef::make();
+    known_before_ = (*ref_)->known;
+    frontiers_before_ = (*ref_)->frontiers;
+    tile_ = &ref_->writable();
+  }
+  void flush() {
+    if (tile_ != nullptr) m_.note_tile(b_, slot_, known_before_, frontiers_before_);
+    tile_ = nullptr;
+  }
+
+  LocalMap& m_;
+  std::vector<CellChange>* changes_;
+  int tx_ = -1, ty_ = -1, b_ = 0, slot_ = 0;
+  TileRef* ref_ = nullptr;  // the focused tile's slot, null while its block is not allocated
+  Tile* tile_ = nullptr;    // the focused tile once written in this visit
+  int known_before_ = 0, frontiers_before_ = 0;
+};
+
+std::uint8_t LocalMap::at(std::int32_t cell) const {
+  const int ix = cell % geometry_.width, iy = cell / geometry_.width;
+  const Tile* t = tile((iy >> Tile::kShift) * tiles_x_ + (ix >> Tile::kShift));
+  return t == nullptr ? std::uint8_t{kUnknown} : t->get(ix & (Tile::kSize - 1), iy & (Tile::kSize - 1));
+}
+
+std::vector<std::uint8_t> LocalMap::dense() const {
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(geometry_.cell_count()), kUnknown);
+  for_each_tile([&](int t, const Tile& tile) {
+    const int x0 = (t % tiles_x_) << Tile::kShift, y0 = (t / tiles_x_) << Tile::kShift;
+    const int x1 = std::min(x0 + Tile::kSize, geometry_.width);
+    const int y1 = std::min(y0 + Tile::kSize, geometry_.height);
+    for (int iy = y0; iy < y1; ++iy) {
+      for (int ix = x0; ix < x1; ++ix) out[geometry_.index(ix, iy)] = tile.get(ix - x0, iy - y0);
+    }
+  });
+  return out;
 }
 
 void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
-  trim_logs();
   ++version_;
-  auto set = [&](std::int32_t cell, std::uint8_t value) {
-    const std::uint8_t before = cells_[cell];
-    if (before == value) return;
-    cells_[cell] = value;
-    note_change(cell, before, value);
-    if (changes != nullptr) changes->push_back({cell, before, value});
-  };
+  Writer w(*this, changes);
+  const int width = geometry_.width;
+  const double inv_width = 1.0 / width;
   const int beams = static_cast<int>(scan.hit.size());
   for (int k = 0; k < beams; ++k) {
     const int first = scan.begin_of(k);
     const int last = scan.end[k] - 1;
     if (last < first) continue;  // dropped
-    for (int c = first; c < last; ++c) set(scan.cells[c], kFree);
+    // a beam's cells are 4-connected: each is one step from the one before
+    // (the first, or any that is not, is divided out: (cell + 0.5) / width
+    // lies at least 0.5 / width from an integer, far beyond rounding error)
+    std::int32_t prev = -1;
+    int ix = 0, iy = 0;
+    auto locate = [&](std::int32_t cell) {
+      const std::int32_t d = cell - prev;
+      const bool right = d == 1 && ix + 1 < width, left = d == -1 && ix > 0;
+      const bool up = d == width, down = d == -width;
+      if (prev >= 0 && (right | left | up | down)) {
+        ix += static_cast<int>(right) - static_cast<int>(left);
+        iy += static_cast<int>(up) - static_cast<int>(down);
+      } else {
+        iy = static_cast<int>((cell + 0.5) * inv_width);
+        ix = cell - iy * width;
+      }
+      prev = cell;
+    };
+    for (int c = first; c < last; ++c) {
+      locate(scan.cells[c]);
+      w.set(ix, iy, kFree);
+    }
     const std::int32_t end_cell = scan.cells[last];
     if (end_cell < 0) continue;  // the edge of the world
+    locate(end_cell);
     if (scan.hit[k] == kHitWall) {
-      set(end_cell, kWall);
-    } else if (scan.hit[k] == kHitNone && cells_[end_cell] == kUnknown) {
-      set(end_cell, kFrontier);
+      w.set(ix, iy, kWall);
+    } else if (scan.hit[k] == kHitNone && w.get(ix, iy) == kUnknown) {
+      w.set(ix, iy, kFrontier);
     }
   }
-  if (frontier_dead_ > 64 && 2 * frontier_dead_ > frontier_.size()) compact_frontiers();
 }
 
 void LocalMap::apply(const CellUpdate* updates, std::size_t count,
                      std::vector<CellChange>* changes) {
-  trim_logs();
+  ++version_;
+  Writer w(*this, changes);
+  for (std::size_t k = 0; k < count; ++k) {
+    const int ix = updates[k].cell % geometry_.width, iy = updates[k].cell / geometry_.width;
+    if (updates[k].value > w.get(ix, iy)) w.set(ix, iy, updates[k].value);
+  }
+}
+
+void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellChange>* changes) {
   ++version_;
   for (std::size_t k = 0; k < count; ++k) {
-    const CellUpdate u = updates[k];
-    const std::uint8_t before = cells_[u.cell];
-    if (u.value <= before) continue;
-    cells_[u.cell] = u.value;
-    note_change(u.cell, before, u.value);
-    if (changes != nullptr) changes->push_back({u.cell, before, u.value});
-  }
-  if (frontier_dead_ > 64 && 2 * frontier_dead_ > frontier_.size()) compact_frontiers();
-}
-
-void LocalMap::compact_frontiers() {
-  std::size_t w = 0;
-  for (std::size_t k = 0; k < frontier_.size(); ++k) {
-    if (cells_[frontier_[k]] != kFrontier) continue;
-    frontier_[w] = frontier_[k];
-    frontier_x_[w] = frontier_x_[k];
-    frontier_y_[w] = frontier_y_[k];
-    ++w;
-  }
-  frontier_.resize(w);
-  frontier_x_.resize(w);
-  frontier_y_.resize(w);
-  frontier_dead_ = 0;
-}
-
-void LocalMap::collect_join(const LocalMap& other, int tile, std::vector<CellUpdate>& out) const {
-  const int tx = tile % tiles_x_;
-  const int ty = tile / tiles_x_;
-  const int x0 = tx << kTileShift;
-  const int y0 = ty << kTileShift;
-  const int x1 = std::min(x0 + kTileSize, geometry_.width);
-  const int y1 = std::min(y0 + kTileSize, geometry_.height);
-  for (int iy = y0; iy < y1; ++iy) {
-    const std::int32_t row = iy * geometry_.width;
-    for (int ix = x0; ix < x1; ++ix) {
-      const std::uint8_t theirs = other.cells_[row + ix];
-      if (theirs > cells_[row + ix]) out.push_back({row + ix, theirs});
+    TileUpdate& u = updates[k];
+    const int b = block_of(u.tile), s = slot_of(u.tile);
+    TileRef& old = block(b).tiles[s];
+    if (u.ref.get() == old.get()) continue;
+    const int known_before = old ? old->known : 0;
+    const int frontiers_before = old ? old->frontiers : 0;
+    if (changes != nullptr) {
+      const int x0 = (u.tile % tiles_x_) << Tile::kShift, y0 = (u.tile / tiles_x_) << Tile::kShift;
+      for (int row = 0; row < Tile::kSize; ++row) {
+        const std::uint64_t was = old ? old->rows[row] : 0;
+        for (std::uint64_t l = wall_lanes(u.ref->rows[row]) & ~wall_lanes(was); l != 0; l &= l - 1) {
+          const int col = std::countr_zero(l) / 2;
+          changes->push_back({geometry_.index(x0 + col, y0 + row),
+                              static_cast<std::uint8_t>((was >> (2 * col)) & 3u), kWall});
+        }
+      }
     }
+    old = std::move(u.ref);
+    note_tile(b, s, known_before, frontiers_before);
   }
+}
+
+void LocalMap::join(const LocalMap& other, std::vector<CellChange>* changes) {
+  std::vector<TileUpdate> ups;
+  other.for_each_tile([&](int t, const Tile& theirs) {
+    TileRef cur = TileRef::share(tile(t));
+    bool fresh = false;
+    join_tile(cur, fresh, &theirs);
+    if (cur.get() != tile(t)) ups.push_back({t, std::move(cur)});
+  });
+  install(ups.data(), ups.size(), changes);
+}
+
+double LocalMap::memory_bytes() const {
+  double bytes = static_cast<double>(blocks_.capacity() * sizeof(blocks_[0]) +
+                                     block_list_.capacity() * sizeof(int) +
+                                     block_list_.size() * sizeof(Block) +
+                                     (change_log_.capacity() + drop_log_.capacity()) * sizeof(TileStamp));
+  for_each_tile([&](int, const Tile& t) {
+    bytes += static_cast<double>(sizeof(Tile)) / std::max(1, t.refs.load(std::memory_order_relaxed));
+  });
+  return bytes;
 }
 
 }  // namespace swarmex

@@ -5,10 +5,18 @@
 // again); maps received from other robots are merged by the join
 // UNKNOWN < FRONTIER < FREE < WALL, which commutes. No rule makes a cell
 // UNKNOWN again, so a cell becomes FRONTIER at most once.
+//
+// Storage is sparse: 32 x 32-cell tiles at 2 bits a cell (agents/tile.h),
+// allocated when a cell in them becomes known and shared copy-on-write with
+// the maps that merged them, under blocks of 16 x 16 tiles allocated on
+// first use. A map of a 300 m world that knows nothing costs a few KiB.
 
+#include <algorithm>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
+#include "agents/tile.h"
 #include "engine/beams.h"
 #include "engine/grid.h"
 #include "engine/types.h"
@@ -21,38 +29,39 @@ struct CellUpdate {
   std::uint8_t value;
 };
 
-/// A cell whose state rose, as applied.
+/// A cell whose state changed, as applied.
 struct CellChange {
   std::int32_t cell;
   std::uint8_t before;
   std::uint8_t after;
 };
 
+/// A tile's new content, to install with LocalMap::install.
+struct TileUpdate {
+  std::int32_t tile;
+  TileRef ref;
+};
+
 class LocalMap {
  public:
-  static constexpr int kTileShift = 4;  ///< tiles of 16 x 16 cells
-  static constexpr int kTileSize = 1 << kTileShift;
-
-  /// Changed cells remembered for delta sharing: at most 2 x this many, at
-  /// least this many of the most recent.
-  static constexpr std::size_t kCellLogKeep = 4096;
+  static constexpr int kBlockShift = 4;  ///< blocks of 16 x 16 tiles
+  static constexpr int kBlockTiles = 1 << (2 * kBlockShift);
+  /// Recent tile changes remembered for delta sharing (at most twice this).
+  static constexpr std::size_t kChangeLogKeep = 2048;
 
   LocalMap() = default;
-  explicit LocalMap(const GridGeometry& geometry, std::size_t cell_log_keep = kCellLogKeep);
+  explicit LocalMap(const GridGeometry& geometry);
+  /// A copy shares every tile.
+  LocalMap(const LocalMap& other);
+  LocalMap& operator=(const LocalMap& other);
+  LocalMap(LocalMap&&) noexcept = default;
+  LocalMap& operator=(LocalMap&&) noexcept = default;
+  ~LocalMap() = default;
 
   [[nodiscard]] const GridGeometry& geometry() const { return geometry_; }
-  /// Whether changed cells and tiles are logged for delta sharing (on by
-  /// default; a map nobody merges from turns it off, and then must not be
-  /// asked what changed).
-  void set_cell_log(bool on) {
-    cell_log_on_ = on;
-    if (!on) {
-      cell_log_.clear();
-      cell_log_from_ = version_ + 2;  // nothing is remembered from here on
-    }
-  }
-  [[nodiscard]] std::uint8_t at(std::int32_t cell) const { return cells_[cell]; }
-  [[nodiscard]] const std::vector<std::uint8_t>& cells() const { return cells_; }
+  [[nodiscard]] std::uint8_t at(std::int32_t cell) const;
+  /// Every cell, dense, in grid order.
+  [[nodiscard]] std::vector<std::uint8_t> dense() const;
 
   /// The update rules of model.md for one scan, for each beam in index
   /// order: the cells from the robot to the end point (exclusive) become FREE;
@@ -61,109 +70,163 @@ class LocalMap {
   /// cell that changed to `changes` if given.
   void integrate(const Scan& scan, std::vector<CellChange>* changes);
 
-  /// Joins the updates into the map; appends what rose to `changes` if given.
+  /// Joins single cell values into the map; appends what rose to `changes`.
   void apply(const CellUpdate* updates, std::size_t count, std::vector<CellChange>* changes);
 
-  /// Appends to `out` every cell of `tile` where `other` knows more.
-  void collect_join(const LocalMap& other, int tile, std::vector<CellUpdate>& out) const;
+  /// Sets tiles to the given content, which must be the join of what the
+  /// tile held and something else (so no cell falls). Appends to `changes`
+  /// the cells that became WALL: the only changes of a merge that matter to
+  /// the swarm's coverage (every cell it makes known was known already in
+  /// the map it came from).
+  void install(TileUpdate* updates, std::size_t count, std::vector<CellChange>* changes);
 
-  /// Calls f(x_m, y_m) for every FRONTIER cell, in a deterministic order.
+  /// Joins all of `other` into this map (install's rules for `changes`).
+  void join(const LocalMap& other, std::vector<CellChange>* changes);
+
+  // --- tiles ---
+  [[nodiscard]] int tiles_x() const { return tiles_x_; }
+  [[nodiscard]] int tile_count() const { return tiles_x_ * tiles_y_; }
+  /// The tile with this index (ty * tiles_x + tx), or null while all UNKNOWN.
+  [[nodiscard]] const Tile* tile(int index) const {
+    const Block* b = blocks_[block_of(index)].get();
+    return b == nullptr ? nullptr : b->tiles[slot_of(index)].get();
+  }
+  /// Tiles holding at least one known (not UNKNOWN) cell.
+  [[nodiscard]] int known_tiles() const { return known_tiles_; }
+  /// Calls f(tile index, tile) for every tile held, in a fixed order.
+  template <class F>
+  void for_each_tile(F&& f) const {
+    for (int b : block_list_) {
+      const Block& blk = *blocks_[b];
+      for (int s = 0; s < kBlockTiles; ++s) {
+        if (blk.tiles[s]) f(tile_index(b, s), *blk.tiles[s].get());
+      }
+    }
+  }
+
+  /// Calls f(x_m, y_m) for every FRONTIER cell, in a fixed order (by block,
+  /// tile, row, column): the order depends on the map's content only.
   template <class F>
   void for_each_frontier(F&& f) const {
-    for (std::size_t k = 0; k < frontier_.size(); ++k) {
-      if (cells_[frontier_[k]] == kFrontier) f(frontier_x_[k], frontier_y_[k]);
+    for (int b : block_list_) {
+      const Block& blk = *blocks_[b];
+      for (int w = 0; w < kBlockTiles / 64; ++w) {
+        for (std::uint64_t m = blk.frontier_mask[w]; m != 0; m &= m - 1) {
+          const int s = w * 64 + std::countr_zero(m);
+          const int t = tile_index(b, s);
+          const int x0 = (t % tiles_x_) << Tile::kShift;
+          const int y0 = (t / tiles_x_) << Tile::kShift;
+          const Tile& tile = *blk.tiles[s].get();
+          for (int row = 0; row < Tile::kSize; ++row) {
+            for (std::uint64_t l = frontier_lanes(tile.rows[row]); l != 0; l &= l - 1) {
+              f(geometry_.center_x(x0 + std::countr_zero(l) / 2), geometry_.center_y(y0 + row));
+            }
+          }
+        }
+      }
     }
   }
-  [[nodiscard]] std::size_t frontier_count() const { return frontier_.size() - frontier_dead_; }
+  [[nodiscard]] std::int64_t frontier_count() const { return frontier_count_; }
 
   // --- change tracking for delta sharing ---
-  /// Incremented by every apply(); tiles remember the value of their last change.
-  [[nodiscard]] std::uint64_t version() const { return version_; }
-  /// Calls f(tile) once for every tile changed after `version`.
+  /// Incremented by every integrate(), apply(), install() and join(); tiles
+  /// remember the value of their last change.
+  [[nodiscard]] std::uint32_t version() const { return version_; }
+  /// Calls f(tile index, this map's tile, block, slot) once for every tile
+  /// changed after `version`, from the recent-change log while it reaches
+  /// back that far, else by the blocks' stamps.
   template <class F>
-  void for_each_tile_changed_since(std::uint64_t version, F&& f) const {
-    std::size_t lo = 0, hi = change_log_.size();
-    while (lo < hi) {  // first entry with version > `version`
-      const std::size_t mid = (lo + hi) / 2;
-      if (change_log_[mid].version <= version) lo = mid + 1; else hi = mid;
+  void for_each_tile_changed_since(std::uint32_t version, F&& f) const {
+    if (version + 1 >= change_log_from_) {
+      auto it = std::upper_bound(change_log_.begin(), change_log_.end(), version,
+                                 [](std::uint32_t v, const TileStamp& e) { return v < e.version; });
+      for (; it != change_log_.end(); ++it) {
+        const int b = it->tile >> (2 * kBlockShift), s = it->tile & (kBlockTiles - 1);
+        const Block& blk = *blocks_[b];
+        if (blk.version[s] == it->version) f(tile_index(b, s), blk.tiles[s].get(), b, s);
+      }
+      return;
     }
-    for (std::size_t k = lo; k < change_log_.size(); ++k) {
-      const TileStamp& e = change_log_[k];
-      if (tile_version_[e.tile] == e.version) f(e.tile);
+    for (int b : block_list_) {
+      const Block& blk = *blocks_[b];
+      if (blk.max_version <= version) continue;
+      for (int s = 0; s < kBlockTiles; ++s) {
+        if (blk.version[s] > version) f(tile_index(b, s), blk.tiles[s].get(), b, s);
+      }
     }
   }
-  /// Calls f(tile) once for every tile where a cell fell (WALL freed by a
+  /// Whether the tile with this index changed after `version`.
+  [[nodiscard]] bool changed_since(int tile, std::uint32_t version) const {
+    const Block* b = blocks_[block_of(tile)].get();
+    return b != nullptr && b->version[slot_of(tile)] > version;
+  }
+  /// The tile in `slot` of `block` (as for_each_tile_changed_since names
+  /// them; every map of one geometry numbers them alike), or null.
+  [[nodiscard]] const Tile* tile_at(int block, int slot) const {
+    const Block* b = blocks_[block].get();
+    return b == nullptr ? nullptr : b->tiles[slot].get();
+  }
+  /// Calls f(tile index) for every tile where a cell fell (WALL freed by a
   /// scan) after `version`: there a receiver may know less than a sender it
-  /// already merged.
+  /// already merged. A tile may come more than once.
   template <class F>
-  void for_each_tile_dropped_since(std::uint64_t version, F&& f) const {
+  void for_each_tile_dropped_since(std::uint32_t version, F&& f) const {
     for (auto it = drop_log_.rbegin(); it != drop_log_.rend() && it->version > version; ++it) {
       f(it->tile);
     }
   }
-  /// Calls f(cell) for every cell changed after `version` (a cell may come
-  /// more than once) and returns true, or returns false without calling f
-  /// when the map no longer remembers that far back.
-  template <class F>
-  bool for_each_cell_changed_since(std::uint64_t version, F&& f) const {
-    if (version + 1 < cell_log_from_) return false;
-    std::size_t lo = 0, hi = cell_log_.size();
-    while (lo < hi) {
-      const std::size_t mid = (lo + hi) / 2;
-      if (cell_log_[mid].version <= version) lo = mid + 1; else hi = mid;
-    }
-    for (std::size_t k = lo; k < cell_log_.size(); ++k) f(cell_log_[k].cell);
-    return true;
-  }
-  [[nodiscard]] int tile_count() const { return tiles_x_ * tiles_y_; }
-  /// Tiles holding at least one known (not UNKNOWN) cell.
-  [[nodiscard]] int known_tiles() const { return known_tiles_; }
-  /// Heap bytes this map holds (cells, tile bookkeeping, logs, frontiers).
-  [[nodiscard]] std::size_t memory_bytes() const {
-    return cells_.capacity() + tile_version_.capacity() * sizeof(std::uint64_t) +
-           tile_known_.capacity() * sizeof(std::uint16_t) +
-           (change_log_.capacity() + drop_log_.capacity()) * sizeof(TileStamp) +
-           cell_log_.capacity() * sizeof(CellStamp) + frontier_.capacity() * sizeof(std::int32_t) +
-           (frontier_x_.capacity() + frontier_y_.capacity()) * sizeof(double);
-  }
+
+  /// Heap bytes this map holds, each tile counted as its share among the
+  /// maps that hold it.
+  [[nodiscard]] double memory_bytes() const;
 
  private:
+  struct Block {
+    TileRef tiles[kBlockTiles];
+    std::uint32_t version[kBlockTiles] = {};  // version of each tile's last change
+    std::uint32_t max_version = 0;
+    std::uint64_t frontier_mask[kBlockTiles / 64] = {};  // tiles holding a FRONTIER
+  };
   struct TileStamp {
-    std::uint64_t version;
+    std::uint32_t version;
     std::int32_t tile;
   };
-  [[nodiscard]] int tile_of(std::int32_t cell) const {
-    const int ix = cell % geometry_.width;
-    const int iy = cell / geometry_.width;
-    return (iy >> kTileShift) * tiles_x_ + (ix >> kTileShift);
+  class Writer;  // integrate's and apply's cell writes
+
+  [[nodiscard]] int block_of(int tile) const {
+    const int tx = tile % tiles_x_, ty = tile / tiles_x_;
+    return (ty >> kBlockShift) * blocks_x_ + (tx >> kBlockShift);
   }
-  void compact_frontiers();
-  void trim_logs();
-  // records one cell's change: frontier list, tile stamps, known counts
-  void note_change(std::int32_t cell, std::uint8_t before, std::uint8_t after);
+  [[nodiscard]] static int slot_of_xy(int tx, int ty) {
+    constexpr int m = (1 << kBlockShift) - 1;
+    return ((ty & m) << kBlockShift) | (tx & m);
+  }
+  [[nodiscard]] int slot_of(int tile) const { return slot_of_xy(tile % tiles_x_, tile / tiles_x_); }
+  [[nodiscard]] int tile_index(int block, int slot) const {
+    const int tx = ((block % blocks_x_) << kBlockShift) + (slot & ((1 << kBlockShift) - 1));
+    const int ty = ((block / blocks_x_) << kBlockShift) + (slot >> kBlockShift);
+    return ty * tiles_x_ + tx;
+  }
+  Block& block(int b);
+  // bookkeeping after tile `slot` of block `b` went from `before` counts to its current ones
+  void note_tile(int b, int slot, int known_before, int frontiers_before);
+  void note_drop(int tile);
 
   GridGeometry geometry_;
-  std::vector<std::uint8_t> cells_;         // (height x width) cell states
-  std::vector<std::int32_t> frontier_;      // (ever-frontier cells) in order of marking
-  std::vector<double> frontier_x_;          // (same) cell centre x
-  std::vector<double> frontier_y_;          // (same) cell centre y
-  std::size_t frontier_dead_ = 0;           // entries no longer FRONTIER
   int tiles_x_ = 0;
   int tiles_y_ = 0;
-  std::vector<std::uint64_t> tile_version_; // (tiles) version of the last change
-  std::vector<std::uint16_t> tile_known_;   // (tiles) known cells in the tile
+  int blocks_x_ = 0;
+  std::vector<std::unique_ptr<Block>> blocks_;  // (blocks) null until first used
+  std::vector<int> block_list_;                 // allocated blocks, ascending
+  std::int64_t frontier_count_ = 0;
   int known_tiles_ = 0;
-  std::vector<TileStamp> change_log_;       // (changes) ascending version
-  std::vector<TileStamp> drop_log_;         // (drops) ascending version
-  struct CellStamp {
-    std::uint64_t version;
-    std::int32_t cell;
-  };
-  std::vector<CellStamp> cell_log_;         // (recent changes) ascending version
-  std::uint64_t cell_log_from_ = 1;         // the log holds every change from this version on
-  std::size_t cell_log_keep_ = kCellLogKeep;
-  bool cell_log_on_ = true;
-  std::uint64_t version_ = 0;
+  std::uint32_t version_ = 0;
+  // recent tile changes, ascending version, as (block << 8 | slot): every
+  // change from version change_log_from_ on
+  std::vector<TileStamp> change_log_;
+  std::uint32_t change_log_from_ = 1;
+  std::vector<TileStamp> drop_log_;  // ascending version
+  std::size_t drop_log_compacted_ = 0;
 };
 
 }  // namespace swarmex

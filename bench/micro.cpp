@@ -55,7 +55,8 @@ void BM_Integrate(benchmark::State& state) {
 }
 BENCHMARK(BM_Integrate);
 
-// the join of one 16 x 16 tile from a map that knows more
+// the join of one 32 x 32 tile from a map that knows more (a receiver that
+// knows part of it, so the join makes a new tile)
 void BM_JoinTile(benchmark::State& state) {
   const GridGeometry g{512, 512, 0.02};
   LocalMap a(g), b(g);
@@ -63,15 +64,18 @@ void BM_JoinTile(benchmark::State& state) {
   std::vector<CellUpdate> ups;
   for (int k = 0; k < 100000; ++k) ups.push_back({static_cast<std::int32_t>(rng() % g.cell_count()), static_cast<std::uint8_t>(1 + rng() % 3)});
   b.apply(ups.data(), ups.size(), nullptr);
-  std::vector<CellUpdate> out;
+  ups.resize(20000);
+  for (auto& u : ups) u.value = kFrontier;
+  a.apply(ups.data(), ups.size(), nullptr);
   int tile = 0;
   for (auto _ : state) {
-    out.clear();
-    a.collect_join(b, tile, out);
+    TileRef cur = TileRef::share(a.tile(tile));
+    bool fresh = false;
+    join_tile(cur, fresh, b.tile(tile));
+    benchmark::DoNotOptimize(cur.get());
     tile = (tile + 1) % a.tile_count();
-    benchmark::DoNotOptimize(out.data());
   }
-  state.SetItemsProcessed(state.iterations() * 256);
+  state.SetItemsProcessed(state.iterations() * Tile::kCells);
 }
 BENCHMARK(BM_JoinTile);
 

@@ -1,43 +1,80 @@
 #include "comms/sharing.h"
 
 #include <algorithm>
+#include <cstdint>
 
 namespace swarmex::comms {
 
+thread_local std::vector<const Tile*> RangeSharing::seen_;
+
 void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const int* neighbours,
-                           int count, std::vector<CellUpdate>& out, ShareStats& stats) {
+                           int count, std::vector<TileUpdate>& out, ShareStats& stats) {
   auto& seen = last_seen_[self];
+  auto& offers = offers_[self];
+  std::vector<int> dropped;
   const LocalMap& mine = maps[self];
-  std::vector<int> tiles;
+  offers.clear();
   for (int n = 0; n < count; ++n) {
     const int j = neighbours[n];
     auto it = std::lower_bound(seen.begin(), seen.end(), j,
                                [](const Contact& e, int id) { return e.sender < id; });
     if (it == seen.end() || it->sender != j) it = seen.insert(it, Contact{j, 0, 0});
     const LocalMap& theirs = maps[j];
-    // the cells the sender changed since the last contact, if it still
-    // remembers them all; otherwise every tile it changed since
-    std::int64_t cells = 0;
-    tiles.clear();
-    const bool by_cell = theirs.for_each_cell_changed_since(it->sender_version, [&](std::int32_t c) {
-      ++cells;
-      if (theirs.at(c) > mine.at(c)) out.push_back({c, theirs.at(c)});
+    // the tiles the sender changed since the last contact, and those where
+    // the receiver's own knowledge fell since (a tile in both is sent once);
+    // a tile the receiver holds already, the very object, needs no join
+    std::int64_t sent = 0;
+    theirs.for_each_tile_changed_since(it->sender_version, [&](int t, const Tile* c, int b, int s) {
+      ++sent;
+      if (mine.tile_at(b, s) != c) offers.push_back({t, c});
     });
-    if (!by_cell) {
-      theirs.for_each_tile_changed_since(it->sender_version, [&](int t) { tiles.push_back(t); });
+    dropped.clear();
+    mine.for_each_tile_dropped_since(it->receiver_version, [&](int t) { dropped.push_back(t); });
+    std::sort(dropped.begin(), dropped.end());
+    dropped.erase(std::unique(dropped.begin(), dropped.end()), dropped.end());
+    for (int t : dropped) {
+      const Tile* c = theirs.tile(t);
+      if (c == nullptr || theirs.changed_since(t, it->sender_version)) continue;
+      ++sent;
+      if (mine.tile(t) != c) offers.push_back({t, c});
     }
-    const std::size_t sent = tiles.size();
-    mine.for_each_tile_dropped_since(it->receiver_version, [&](int t) { tiles.push_back(t); });
-    if (tiles.size() > sent) {  // a tile both sent and dropped is joined once
-      std::sort(tiles.begin(), tiles.end());
-      tiles.erase(std::unique(tiles.begin(), tiles.end()), tiles.end());
-    }
-    for (int t : tiles) mine.collect_join(theirs, t, out);
-    it->sender_version = theirs.version();
-    it->receiver_version = mine.version() + 1;  // the apply that follows
     stats.messages += 1;
-    stats.bytes += kHeaderBytes + cells * kCellBytes + static_cast<std::int64_t>(tiles.size()) * kTileBytes;
+    stats.bytes += kHeaderBytes + sent * kTileBytes;
+    it->sender_version = theirs.version();
+    it->receiver_version = mine.version() + 1;  // the install that follows
   }
+  // each tile joined once over the distinct contents offered for it (the
+  // join's result does not depend on their order). Many senders offer the
+  // same tile object; a tile object only ever sits at one index, so the
+  // object alone says which offers are repeats.
+  std::size_t slots = 64;
+  while (slots < 2 * offers.size()) slots *= 2;
+  seen_.assign(slots, nullptr);
+  std::size_t kept = 0;
+  for (const Offer& o : offers) {
+    std::size_t h = (reinterpret_cast<std::uintptr_t>(o.content) >> 6) * 0x9E3779B97F4A7C15ULL >> 20;
+    for (;; ++h) {
+      const Tile*& e = seen_[h & (slots - 1)];
+      if (e == o.content) break;
+      if (e == nullptr) {
+        e = o.content;
+        offers[kept++] = o;
+        break;
+      }
+    }
+  }
+  offers.resize(kept);
+  std::sort(offers.begin(), offers.end(), [](const Offer& a, const Offer& b) { return a.tile < b.tile; });
+  for (std::size_t k = 0; k < offers.size();) {
+    const std::int32_t t = offers[k].tile;
+    const Tile* had = mine.tile(t);
+    TileRef cur = TileRef::share(had);
+    bool fresh = false;
+    for (; k < offers.size() && offers[k].tile == t; ++k) join_tile(cur, fresh, offers[k].content);
+    if (cur.get() != had) out.push_back({t, std::move(cur)});
+  }
+  if (offers.capacity() > (1u << 14)) std::vector<Offer>().swap(offers);
+  if (seen_.capacity() > (1u << 15)) std::vector<const Tile*>().swap(seen_);
 }
 
 }  // namespace swarmex::comms

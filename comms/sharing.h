@@ -2,11 +2,11 @@
 // Map sharing between robots (model.md): `range` sends a robot's local map to
 // every robot within R, merged by the join; `global` gives all robots one map.
 // Range sharing sends deltas: after a merge the receiver knows at least what
-// the sender knew, cell by cell, so the join can only add something where
-// the sender changed a cell since, or where the receiver's own knowledge fell
-// (a scan freed a WALL). Joining just those cells (or, when the sender no
-// longer remembers its changes that far back, the tiles it changed) gives
-// exactly the full-map join.
+// the sender knew, cell by cell, so the join can only add something in the
+// tiles the sender changed since, or where the receiver's own knowledge fell
+// (a scan freed a WALL). Joining just those tiles gives exactly the full-map
+// join. A joined tile that equals the sender's is shared, not copied
+// (agents/tile.h), and one the receiver already shares costs nothing.
 
 #include <cstdint>
 #include <utility>
@@ -24,9 +24,7 @@ struct ShareStats {
 
 /// Bytes of a message header and of one tile (2 bits a cell, plus its index).
 constexpr std::int64_t kHeaderBytes = 8;
-constexpr std::int64_t kTileBytes = LocalMap::kTileSize * LocalMap::kTileSize / 4 + 4;
-/// Bytes of one changed cell sent on its own (index and state in 32 bits).
-constexpr std::int64_t kCellBytes = 4;
+constexpr std::int64_t kTileBytes = Tile::kCells / 4 + 4;
 
 /// Bytes a robot uploads to the global map per scan: its pose and ranges.
 [[nodiscard]] constexpr std::int64_t global_upload_bytes(int beams) {
@@ -35,24 +33,34 @@ constexpr std::int64_t kCellBytes = 4;
 
 class RangeSharing {
  public:
-  explicit RangeSharing(int robots) : last_seen_(static_cast<std::size_t>(robots)) {}
+  explicit RangeSharing(int robots)
+      : last_seen_(static_cast<std::size_t>(robots)), offers_(static_cast<std::size_t>(robots)) {}
 
-  /// For receiver `self`, appends to `out` what its neighbours (ids ascending)
-  /// know beyond its own map, and records the contact. Reads the maps only;
-  /// touches only the receiver's own bookkeeping, so receivers can run in
-  /// parallel. The caller then applies `out` to the receiver's map, in one
-  /// LocalMap::apply call.
+  /// For receiver `self`, appends to `out` the new content of every tile
+  /// where its neighbours (ids ascending) know more than it does, and
+  /// records the contacts. Reads the maps only and touches only the
+  /// receiver's bookkeeping, so receivers can run in parallel. The caller
+  /// then installs `out` into the receiver's map (LocalMap::install) once
+  /// no receiver is collecting any more.
   void collect(int self, const std::vector<LocalMap>& maps, const int* neighbours, int count,
-               std::vector<CellUpdate>& out, ShareStats& stats);
+               std::vector<TileUpdate>& out, ShareStats& stats);
 
  private:
   struct Contact {
     int sender;
-    std::uint64_t sender_version;    // sender's map when last merged
-    std::uint64_t receiver_version;  // receiver's map just after that merge
+    std::uint32_t sender_version;    // sender's map when last merged
+    std::uint32_t receiver_version;  // receiver's map just after that merge
+  };
+  struct Offer {
+    std::int32_t tile;
+    const Tile* content;
   };
   // per receiver: its contacts, by sender id
   std::vector<std::vector<Contact>> last_seen_;
+  // per receiver: scratch for the tiles offered in one collect
+  std::vector<std::vector<Offer>> offers_;
+  // scratch of one collect (thread-local: receivers collect in parallel)
+  static thread_local std::vector<const Tile*> seen_;
 };
 
 }  // namespace swarmex::comms

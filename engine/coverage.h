@@ -1,8 +1,10 @@
 #pragma once
 // The swarm's coverage: reachable free cells that the join of all local maps
-// knows as FREE or FRONTIER. Kept exact from the maps' changes by counting,
-// per cell, how many maps hold it WALL and how many hold it FREE or FRONTIER:
-// the join shows a cell FREE/FRONTIER when some map does and none holds WALL.
+// knows as FREE or FRONTIER. The join shows a cell FREE/FRONTIER when some
+// map knows it and none holds it WALL. Known-ness only ever spreads from a
+// robot's own scan (a merge copies what another map knew already, and no
+// cell becomes UNKNOWN again), so one flag a cell records it; WALL can come
+// and go, so a count a cell says how many maps hold it.
 
 #include <cstdint>
 #include <vector>
@@ -14,28 +16,28 @@ namespace swarmex {
 class SwarmCoverage {
  public:
   explicit SwarmCoverage(const std::vector<std::uint8_t>& reachable)
-      : reachable_(&reachable), wall_(reachable.size(), 0), seen_(reachable.size(), 0) {}
+      : reachable_(&reachable), wall_(reachable.size(), 0), known_(reachable.size(), 0) {}
 
-  /// One map's cell changed.
+  /// One map's cell changed. Every change of a scan must come here, and of
+  /// a merge at least every cell that became WALL.
   void update(const CellChange& c) {
     if (!(*reachable_)[c.cell]) return;
     const bool was = covered(c.cell);
     wall_[c.cell] += static_cast<std::int32_t>(c.after == kWall) - static_cast<std::int32_t>(c.before == kWall);
-    seen_[c.cell] += static_cast<std::int32_t>(is_seen(c.after)) - static_cast<std::int32_t>(is_seen(c.before));
+    if (c.after != kUnknown) known_[c.cell] = 1;
     covered_ += static_cast<std::int64_t>(covered(c.cell)) - static_cast<std::int64_t>(was);
   }
-  [[nodiscard]] std::size_t memory_bytes() const { return 2 * sizeof(std::uint16_t) * wall_.size(); }
+  [[nodiscard]] std::size_t memory_bytes() const { return wall_.size() * (sizeof(std::uint16_t) + 1); }
 
   /// Reachable cells the swarm's joined map knows as FREE or FRONTIER.
   [[nodiscard]] std::int64_t covered() const { return covered_; }
 
  private:
-  static bool is_seen(std::uint8_t s) { return s == kFrontier || s == kFree; }
-  [[nodiscard]] bool covered(std::int32_t cell) const { return wall_[cell] == 0 && seen_[cell] > 0; }
+  [[nodiscard]] bool covered(std::int32_t cell) const { return wall_[cell] == 0 && known_[cell] != 0; }
 
   const std::vector<std::uint8_t>* reachable_;
   std::vector<std::uint16_t> wall_;  // (cells) maps holding the cell WALL (robots <= 65535)
-  std::vector<std::uint16_t> seen_;  // (cells) maps holding it FREE or FRONTIER
+  std::vector<std::uint8_t> known_;  // (cells) some map knows the cell
   std::int64_t covered_ = 0;
 };
 

@@ -9,6 +9,8 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <unordered_map>
+#include <unordered_set>
 
 #include "agents/controllers.h"
 #include "agents/local_map.h"
@@ -56,7 +58,7 @@ struct State {
   std::vector<std::uint8_t> was_stalled;
   std::vector<std::int64_t> next_control;  // (robots) tick of the next control step
   std::vector<Scan> scans;            // (robots) the latest scan
-  std::vector<std::vector<CellUpdate>> shared;   // (robots) share-phase joins
+  std::vector<std::vector<TileUpdate>> shared;   // (robots) share-phase joins
   std::vector<std::vector<CellChange>> changes;  // (robots) this tick's changes to its map
   std::vector<std::vector<int>> neighbours;      // (robots) scratch
   std::vector<std::int64_t> collisions, bumps, control_steps;  // (robots)
@@ -68,6 +70,37 @@ struct State {
 
   [[nodiscard]] LocalMap& map_of(int i) { return maps.size() == 1 ? maps[0] : maps[i]; }
 };
+
+// Every map's content into the digest: per map, each tile's index and the
+// hash of its cells (a tile shared by many maps is hashed once).
+void hash_maps(const std::vector<LocalMap>& maps, XXH3_state_t* h) {
+  std::unordered_map<const Tile*, std::uint64_t> memo;
+  for (const LocalMap& m : maps) {
+    m.for_each_tile([&](int t, const Tile& tile) {
+      auto [it, added] = memo.try_emplace(&tile, 0);
+      if (added) it->second = XXH3_64bits(tile.rows.data(), sizeof tile.rows);
+      const std::uint64_t entry[2] = {static_cast<std::uint64_t>(t), it->second};
+      XXH3_64bits_update(h, entry, sizeof entry);
+    });
+  }
+}
+
+// The swarm's map: the join of all maps (each distinct tile joined once).
+std::vector<std::uint8_t> joined_map(const std::vector<LocalMap>& maps) {
+  LocalMap all(maps[0].geometry());
+  std::unordered_set<const Tile*> done;
+  for (const LocalMap& m : maps) {
+    m.for_each_tile([&](int t, const Tile& tile) {
+      if (!done.insert(&tile).second) return;
+      TileRef cur = TileRef::share(all.tile(t));
+      bool fresh = false;
+      join_tile(cur, fresh, &tile);
+      TileUpdate u{t, std::move(cur)};
+      all.install(&u, 1, nullptr);
+    });
+  }
+  return all.dense();
+}
 
 }  // namespace
 
@@ -137,8 +170,6 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   } else {
     s.maps.assign(n, LocalMap(geo));
   }
-  // only range sharing merges from other maps' recent changes
-  for (LocalMap& m : s.maps) m.set_cell_log(sharing == SharingMode::range);
   SwarmCoverage coverage_count(world.reachable);
   comms::RangeSharing range_sharing(sharing == SharingMode::range ? n : 0);
 
@@ -230,9 +261,10 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       });
       for_each_index(nd, grain, [&](int d) {
         const int i = s.due[d];
-        s.maps[i].apply(s.shared[i].data(), s.shared[i].size(), &s.changes[i]);
+        s.maps[i].install(s.shared[i].data(), s.shared[i].size(), &s.changes[i]);
+        s.shared[i].clear();
         // a first contact can copy a whole map: do not keep that much buffer
-        if (s.shared[i].capacity() > kBufferKeep) std::vector<CellUpdate>().swap(s.shared[i]);
+        if (s.shared[i].capacity() > kBufferKeep) std::vector<TileUpdate>().swap(s.shared[i]);
       });
     } else if (sharing == SharingMode::global) {
       for (int i : s.due) {
@@ -369,7 +401,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   for (const std::vector<std::int64_t>* v : {&s.collisions, &s.bumps, &s.control_steps, &s.next_control}) {
     XXH3_64bits_update(h, v->data(), v->size() * sizeof(std::int64_t));
   }
-  for (const LocalMap& m : s.maps) XXH3_64bits_update(h, m.cells().data(), m.cells().size());
+  hash_maps(s.maps, h);
   const std::int64_t covered = coverage_count.covered();
   XXH3_64bits_update(h, &covered, sizeof covered);
   result.robot_collisions = s.collisions;
@@ -385,23 +417,16 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   XXH3_64bits_update(h, result.coverage.data(), result.coverage.size() * sizeof(double));
   sum.digest = XXH3_64bits_digest(h);
   XXH3_freeState(h);
-  // the swarm's map: the join of all maps
-  result.combined_map = s.maps[0].cells();
-  for (std::size_t m = 1; m < s.maps.size(); ++m) {
-    const std::vector<std::uint8_t>& cells = s.maps[m].cells();
-    for (std::size_t c = 0; c < cells.size(); ++c) {
-      result.combined_map[c] = std::max(result.combined_map[c], cells[c]);
-    }
-  }
+  result.combined_map = joined_map(s.maps);
   for (int i = 0; i < n; ++i) result.final_poses.push_back({s.x[i], s.y[i], s.theta[i]});
   // where the memory goes
   double map_bytes = 0, scan_bytes = 0, buffer_bytes = 0;
-  for (const LocalMap& m : s.maps) map_bytes += static_cast<double>(m.memory_bytes());
+  for (const LocalMap& m : s.maps) map_bytes += m.memory_bytes();
   for (int i = 0; i < n; ++i) {
     const Scan& sc = s.scans[i];
     scan_bytes += static_cast<double>(sc.cells.capacity() * 4 + sc.end.capacity() * 4 +
                                       sc.range_m.capacity() * 8 + sc.hit.capacity());
-    buffer_bytes += static_cast<double>(s.shared[i].capacity() * sizeof(CellUpdate) +
+    buffer_bytes += static_cast<double>(s.shared[i].capacity() * sizeof(TileUpdate) +
                                         s.changes[i].capacity() * sizeof(CellChange) +
                                         s.neighbours[i].capacity() * sizeof(int));
   }

@@ -19,6 +19,7 @@ add_executable(swarmex_tests
   e2e/report_cli_test.cpp
   sensors/range_sensor_test.cpp
   agents/local_map_test.cpp
+  agents/tile_test.cpp
   agents/controllers_test.cpp
   comms/sharing_test.cpp
   scenarios/map_generators_test.cpp

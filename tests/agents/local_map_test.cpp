@@ -50,9 +50,7 @@ LocalMap random_map(std::uint32_t seed) {
 
 LocalMap join(const LocalMap& a, const LocalMap& b) {
   LocalMap out = a;
-  std::vector<CellUpdate> ups;
-  for (int t = 0; t < out.tile_count(); ++t) out.collect_join(b, t, ups);
-  out.apply(ups.data(), ups.size(), nullptr);
+  out.join(b, nullptr);
   return out;
 }
 
@@ -141,13 +139,13 @@ TEST_CASE("beams apply in index order: a later beam frees a WALL an earlier one 
 
 TEST_CASE("the join is commutative, associative and idempotent", "[local_map][join]") {
   const LocalMap a = random_map(1), b = random_map(2), c = random_map(3);
-  CHECK(join(a, b).cells() == join(b, a).cells());
-  CHECK(join(join(a, b), c).cells() == join(a, join(b, c)).cells());
-  CHECK(join(a, a).cells() == a.cells());
+  CHECK(join(a, b).dense() == join(b, a).dense());
+  CHECK(join(join(a, b), c).dense() == join(a, join(b, c)).dense());
+  CHECK(join(a, a).dense() == a.dense());
   // and it is the cell-wise maximum on UNKNOWN < FRONTIER < FREE < WALL
   const LocalMap ab = join(a, b);
-  for (std::size_t k = 0; k < ab.cells().size(); ++k) {
-    REQUIRE(ab.cells()[k] == std::max(a.cells()[k], b.cells()[k]));
+  for (std::size_t k = 0; k < ab.dense().size(); ++k) {
+    REQUIRE(ab.dense()[k] == std::max(a.dense()[k], b.dense()[k]));
   }
 }
 

@@ -6,13 +6,10 @@
 using namespace swarmex;
 
 TEST_CASE("delta sharing equals the dense full-map join on random histories", "[sharing]") {
-  const GridGeometry geo{90, 70, 0.02};
+  const GridGeometry geo{560, 70, 0.02};  // two blocks of tiles
   const int robots = 5;
-  // a long cell log sends cell deltas; a short one falls back to whole tiles
-  const std::size_t keep = GENERATE(std::size_t{8}, std::size_t{64}, LocalMap::kCellLogKeep);
-  INFO("cell log keeps " << keep);
   std::mt19937 rng(42);
-  std::vector<LocalMap> maps(robots, LocalMap(geo, keep));
+  std::vector<LocalMap> maps(robots, LocalMap(geo));
   std::vector<std::vector<std::uint8_t>> dense(robots, std::vector<std::uint8_t>(geo.cell_count(), 0));
   comms::RangeSharing sharing(robots);
   std::vector<comms::ShareStats> stats(robots);
@@ -45,7 +42,7 @@ TEST_CASE("delta sharing equals the dense full-map join on random histories", "[
       }
     }
     // synchronous exchange: receivers collect from what neighbours knew before
-    std::vector<std::vector<CellUpdate>> inbox(robots);
+    std::vector<std::vector<TileUpdate>> inbox(robots);
     std::vector<std::vector<std::uint8_t>> before = dense;
     for (int i = 0; i < robots; ++i) {
       std::vector<int> nb;
@@ -57,8 +54,8 @@ TEST_CASE("delta sharing equals the dense full-map join on random histories", "[
         for (std::size_t c = 0; c < dense[i].size(); ++c) dense[i][c] = std::max(dense[i][c], before[j][c]);
       }
     }
-    for (int i = 0; i < robots; ++i) maps[i].apply(inbox[i].data(), inbox[i].size(), nullptr);
-    for (int i = 0; i < robots; ++i) REQUIRE(maps[i].cells() == dense[i]);
+    for (int i = 0; i < robots; ++i) maps[i].install(inbox[i].data(), inbox[i].size(), nullptr);
+    for (int i = 0; i < robots; ++i) REQUIRE(maps[i].dense() == dense[i]);
     drops += step;
   }
   CHECK(drops > 0);

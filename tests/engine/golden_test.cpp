@@ -13,8 +13,8 @@ TEST_CASE("the default scenario's results are pinned", "[golden]") {
     const char* mode;
     std::uint64_t digest;
   };
-  for (const Golden g : {Golden{"none", 0x275921c210d8e708ULL}, Golden{"range", 0x4a4a48f9c077cc4eULL},
-                         Golden{"global", 0x378c2e3f9250df19ULL}}) {
+  for (const Golden g : {Golden{"none", 0xef7d7562dd40fd16ULL}, Golden{"range", 0xf4a643ced3802033ULL},
+                         Golden{"global", 0xaea830c5eb197443ULL}}) {
     INFO(g.mode);
     const World w = prepare_world(parse_scenario("", "golden", {"time_limit_s=30", std::string("sharing.mode=") + g.mode}));
     CHECK(run_trial(w, 1).summary.digest == g.digest);

@@ -1,0 +1,145 @@
+#pragma once
+// A tile of a local map: 32 x 32 cells at 2 bits a cell, one 64-bit word a
+// row. Tiles are shared between maps copy-on-write: a map writes a tile in
+// place only while it is the tile's one holder, and copies it first
+// otherwise. So a robot that merges a neighbour's tile holds a reference,
+// not a copy, until one of them changes it.
+//
+// Thread safety: holders on different threads may take and drop references
+// at once (the count is atomic). A tile's cells change only through a holder
+// that found itself alone, and the acquire/release pair on the count orders
+// that write after every other holder's last read.
+
+#include <array>
+#include <atomic>
+#include <bit>
+#include <cstdint>
+#include <utility>
+
+#include "engine/types.h"
+
+namespace swarmex {
+
+struct Tile {
+  static constexpr int kShift = 5;
+  static constexpr int kSize = 1 << kShift;  ///< cells a side
+  static constexpr int kCells = kSize * kSize;
+
+  mutable std::atomic<std::int32_t> refs{1};  // holders (counted through const pointers too)
+  std::uint16_t known = 0;      ///< cells not UNKNOWN
+  std::uint16_t frontiers = 0;  ///< FRONTIER cells
+  std::array<std::uint64_t, kSize> rows{};  ///< cell (col, row) at bits 2 col of rows[row]
+
+  Tile() = default;
+  Tile(const Tile& o) : known(o.known), frontiers(o.frontiers), rows(o.rows) {}
+  Tile& operator=(const Tile&) = delete;
+
+  [[nodiscard]] std::uint8_t get(int col, int row) const {
+    return static_cast<std::uint8_t>((rows[row] >> (2 * col)) & 3u);
+  }
+  void set(int col, int row, std::uint8_t v) {
+    rows[row] = (rows[row] & ~(std::uint64_t{3} << (2 * col))) | (std::uint64_t{v} << (2 * col));
+  }
+  /// Recomputes `known` and `frontiers` from the cells.
+  void recount();
+};
+
+// Per-row lane masks: bit 2c is set where cell c has the property.
+inline constexpr std::uint64_t kLaneLow = 0x5555555555555555ULL;
+[[nodiscard]] inline std::uint64_t known_lanes(std::uint64_t r) { return (r | (r >> 1)) & kLaneLow; }
+[[nodiscard]] inline std::uint64_t frontier_lanes(std::uint64_t r) { return r & ~(r >> 1) & kLaneLow; }
+[[nodiscard]] inline std::uint64_t wall_lanes(std::uint64_t r) { return r & (r >> 1) & kLaneLow; }
+
+/// Cell-wise maximum of two rows (the join UNKNOWN < FRONTIER < FREE < WALL
+/// is the maximum of the 2-bit codes).
+[[nodiscard]] inline std::uint64_t join_rows(std::uint64_t a, std::uint64_t b) {
+  const std::uint64_t ah = (a >> 1) & kLaneLow, al = a & kLaneLow;
+  const std::uint64_t bh = (b >> 1) & kLaneLow, bl = b & kLaneLow;
+  const std::uint64_t a_greater = (ah & ~bh) | (~(ah ^ bh) & al & ~bl);
+  const std::uint64_t m = a_greater | (a_greater << 1);
+  return (a & m) | (b & ~m);
+}
+
+inline void Tile::recount() {
+  int k = 0, f = 0;
+  for (std::uint64_t r : rows) {
+    k += std::popcount(known_lanes(r));
+    f += std::popcount(frontier_lanes(r));
+  }
+  known = static_cast<std::uint16_t>(k);
+  frontiers = static_cast<std::uint16_t>(f);
+}
+
+/// One counted reference to a tile (or none).
+class TileRef {
+ public:
+  TileRef() = default;
+  /// A new tile of all UNKNOWN cells, or a copy of `from`.
+  static TileRef make() { return TileRef(new Tile()); }
+  static TileRef copy_of(const Tile& from) { return TileRef(new Tile(from)); }
+  /// Another reference to a tile someone holds.
+  static TileRef share(const Tile* t) {
+    if (t != nullptr) t->refs.fetch_add(1, std::memory_order_relaxed);
+    return TileRef(const_cast<Tile*>(t));
+  }
+  TileRef(const TileRef& o) : TileRef(share(o.p_)) {}
+  TileRef(TileRef&& o) noexcept : p_(std::exchange(o.p_, nullptr)) {}
+  TileRef& operator=(TileRef o) noexcept {
+    std::swap(p_, o.p_);
+    return *this;
+  }
+  ~TileRef() { reset(); }
+
+  void reset() {
+    if (p_ != nullptr && p_->refs.fetch_sub(1, std::memory_order_acq_rel) == 1) delete p_;
+    p_ = nullptr;
+  }
+  [[nodiscard]] const Tile* get() const { return p_; }
+  [[nodiscard]] const Tile* operator->() const { return p_; }
+  explicit operator bool() const { return p_ != nullptr; }
+  /// The tile, to write: copied first unless this is its only reference.
+  Tile& writable() {
+    if (p_->refs.load(std::memory_order_acquire) != 1) *this = copy_of(*p_);
+    return *p_;
+  }
+  [[nodiscard]] int holders() const { return p_ == nullptr ? 0 : p_->refs.load(std::memory_order_relaxed); }
+
+ private:
+  explicit TileRef(Tile* p) : p_(p) {}
+  Tile* p_ = nullptr;
+};
+
+/// Joins `src` into `cur`: afterwards `cur` holds the cell-wise maximum,
+/// sharing `src` (or keeping itself) where that is what the join is. `fresh`
+/// says `cur` is a tile this caller made and no one else holds, which it may
+/// then overwrite; it is updated.
+inline void join_tile(TileRef& cur, bool& fresh, const Tile* src) {
+  if (src == nullptr || src == cur.get()) return;
+  if (!cur) {
+    cur = TileRef::share(src);
+    fresh = false;
+    return;
+  }
+  // three plain loops over the rows, which the compiler vectorises
+  std::array<std::uint64_t, Tile::kSize> joined;
+  for (int r = 0; r < Tile::kSize; ++r) joined[r] = join_rows(cur->rows[r], src->rows[r]);
+  std::uint64_t gain_cur = 0, gain_src = 0;
+  for (int r = 0; r < Tile::kSize; ++r) gain_cur |= joined[r] ^ cur->rows[r];
+  for (int r = 0; r < Tile::kSize; ++r) gain_src |= joined[r] ^ src->rows[r];
+  const bool same_cur = gain_cur == 0, same_src = gain_src == 0;
+  if (same_cur) return;
+  if (same_src) {
+    cur = TileRef::share(src);
+    fresh = false;
+    return;
+  }
+  if (!fresh) {
+    cur = TileRef::make();
+    fresh = true;
+  }
+  Tile& t = cur.writable();
+  t.rows = joined;
+  t.recount();
+}
+
+}  // namespace swarmex

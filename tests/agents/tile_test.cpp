@@ -1,0 +1,70 @@
+#include "agents/tile.h"
+
+#include <catch2/catch.hpp>
+#include <random>
+
+#include "agents/local_map.h"
+
+using namespace swarmex;
+
+TEST_CASE("the row join is the cell-wise maximum of the 2-bit codes", "[tile]") {
+  // every pair of cell values, in every lane, and random rows
+  for (std::uint64_t a = 0; a < 4; ++a) {
+    for (std::uint64_t b = 0; b < 4; ++b) {
+      for (int lane = 0; lane < 32; ++lane) {
+        const std::uint64_t j = join_rows(a << (2 * lane), b << (2 * lane));
+        REQUIRE(j == (std::max(a, b) << (2 * lane)));
+      }
+    }
+  }
+  std::mt19937_64 rng(5);
+  for (int k = 0; k < 10000; ++k) {
+    const std::uint64_t a = rng(), b = rng(), j = join_rows(a, b);
+    for (int lane = 0; lane < 32; ++lane) {
+      REQUIRE(((j >> (2 * lane)) & 3) == std::max((a >> (2 * lane)) & 3, (b >> (2 * lane)) & 3));
+    }
+    REQUIRE(std::popcount(known_lanes(a)) + std::popcount(known_lanes(~a) & wall_lanes(~a)) == 32);
+  }
+}
+
+TEST_CASE("a merged tile is shared, and a later change copies it first", "[tile][join]") {
+  const GridGeometry geo{600, 100, 0.02};  // two blocks of tiles
+  LocalMap a(geo), b(geo);
+  const CellUpdate seen[] = {{geo.index(3, 4), kFree}, {geo.index(550, 90), kWall}};
+  a.apply(seen, 2, nullptr);
+  std::vector<CellChange> changes;
+  b.join(a, &changes);
+  REQUIRE(b.known_tiles() == 2);
+  CHECK(b.tile(0) == a.tile(0));  // the very object: no copy
+  CHECK(a.tile(0)->refs.load() == 2);
+  REQUIRE(changes.size() == 1);  // of a merge only what became WALL is reported
+  CHECK(changes[0].cell == geo.index(550, 90));
+  // b writes: it copies; a keeps what it had
+  const CellUpdate more{geo.index(5, 4), kWall};
+  b.apply(&more, 1, nullptr);
+  CHECK(b.tile(0) != a.tile(0));
+  CHECK(a.at(geo.index(5, 4)) == kUnknown);
+  CHECK(b.at(geo.index(5, 4)) == kWall);
+  CHECK(b.at(geo.index(3, 4)) == kFree);
+  CHECK(a.tile(0)->refs.load() == 1);
+  // a copy of a whole map shares all its tiles
+  const LocalMap c = b;
+  CHECK(c.dense() == b.dense());
+  CHECK(c.tile(0) == b.tile(0));
+  CHECK(c.memory_bytes() < b.memory_bytes() + 1.0);
+}
+
+TEST_CASE("frontier cells are listed by block, tile, row and column", "[tile]") {
+  const GridGeometry geo{600, 100, 0.02};
+  LocalMap m(geo);
+  const CellUpdate f[] = {{geo.index(590, 1), kFrontier}, {geo.index(40, 2), kFrontier},
+                          {geo.index(7, 2), kFrontier}, {geo.index(9, 0), kFrontier}};
+  m.apply(f, 4, nullptr);
+  std::vector<std::pair<double, double>> got;
+  m.for_each_frontier([&](double x, double y) { got.emplace_back(x, y); });
+  const std::vector<std::pair<double, double>> want = {
+      {geo.center_x(9), geo.center_y(0)}, {geo.center_x(7), geo.center_y(2)},
+      {geo.center_x(40), geo.center_y(2)}, {geo.center_x(590), geo.center_y(1)}};
+  CHECK(got == want);
+  CHECK(m.frontier_count() == 4);
+}
