@@ -174,27 +174,32 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
     const int first = scan.begin_of(k);
     const int last = scan.end[k] - 1;
     if (last < first) continue;  // dropped
-    // a beam's cells are 4-connected: each is one step from the one before
-    // (the first, or any that is not, is divided out: (cell + 0.5) / width
-    // lies at least 0.5 / width from an integer, far beyond rounding error)
-    std::int32_t prev = -1;
+    // (cell + 0.5) / width lies at least 0.5 / width from an integer, far
+    // beyond the rounding error, so this row is exact for any grid; and each
+    // cell's is independent of the last, which keeps the loop short
     int ix = 0, iy = 0;
     auto locate = [&](std::int32_t cell) {
-      const std::int32_t d = cell - prev;
-      const bool right = d == 1 && ix + 1 < width, left = d == -1 && ix > 0;
-      const bool up = d == width, down = d == -width;
-      if (prev >= 0 && (right | left | up | down)) {
-        ix += static_cast<int>(right) - static_cast<int>(left);
-        iy += static_cast<int>(up) - static_cast<int>(down);
-      } else {
-        iy = static_cast<int>((cell + 0.5) * inv_width);
-        ix = cell - iy * width;
-      }
-      prev = cell;
+      iy = static_cast<int>((cell + 0.5) * inv_width);
+      ix = cell - iy * width;
     };
+    // most cells are FREE already: look at the tile's rows directly and go
+    // through the writer only for a cell that changes
+    int ctx = -1, cty = -1;
+    const std::uint64_t* rows = nullptr;
     for (int c = first; c < last; ++c) {
       locate(scan.cells[c]);
+      const int tx = ix >> Tile::kShift, ty = iy >> Tile::kShift;
+      if (tx != ctx || ty != cty) {
+        ctx = tx;
+        cty = ty;
+        rows = peek_rows(tx, ty);
+      }
+      if (rows != nullptr &&
+          ((rows[iy & (Tile::kSize - 1)] >> (2 * (ix & (Tile::kSize - 1)))) & 3u) == kFree) {
+        continue;
+      }
       w.set(ix, iy, kFree);
+      rows = peek_rows(tx, ty);  // the write may have made or copied the tile
     }
     const std::int32_t end_cell = scan.cells[last];
     if (end_cell < 0) continue;  // the edge of the world
@@ -245,10 +250,10 @@ void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellC
 void LocalMap::join(const LocalMap& other, std::vector<CellChange>* changes) {
   std::vector<TileUpdate> ups;
   other.for_each_tile([&](int t, const Tile& theirs) {
-    TileRef cur = TileRef::share(tile(t));
-    bool fresh = false;
-    join_tile(cur, fresh, &theirs);
-    if (cur.get() != tile(t)) ups.push_back({t, std::move(cur)});
+    const Tile* best = tile(t);
+    TileRef made;
+    join_tile(best, made, &theirs);
+    if (best != tile(t)) ups.push_back({t, keep_joined(best, made)});
   });
   install(ups.data(), ups.size(), changes);
 }

@@ -208,6 +208,12 @@ class LocalMap {
     return ty * tiles_x_ + tx;
   }
   Block& block(int b);
+  // the rows of tile (tx, ty), or null while it is all UNKNOWN
+  [[nodiscard]] const std::uint64_t* peek_rows(int tx, int ty) const {
+    const Block* b = blocks_[(ty >> kBlockShift) * blocks_x_ + (tx >> kBlockShift)].get();
+    const Tile* t = b == nullptr ? nullptr : b->tiles[slot_of_xy(tx, ty)].get();
+    return t == nullptr ? nullptr : t->rows.data();
+  }
   // bookkeeping after tile `slot` of block `b` went from `before` counts to its current ones
   void note_tile(int b, int slot, int known_before, int frontiers_before);
   void note_drop(int tile);

@@ -109,37 +109,40 @@ class TileRef {
   Tile* p_ = nullptr;
 };
 
-/// Joins `src` into `cur`: afterwards `cur` holds the cell-wise maximum,
-/// sharing `src` (or keeping itself) where that is what the join is. `fresh`
-/// says `cur` is a tile this caller made and no one else holds, which it may
-/// then overwrite; it is updated.
-inline void join_tile(TileRef& cur, bool& fresh, const Tile* src) {
-  if (src == nullptr || src == cur.get()) return;
-  if (!cur) {
-    cur = TileRef::share(src);
-    fresh = false;
+/// One step of joining tiles into `best`: afterwards `best` points to a
+/// tile holding the cell-wise maximum of what it held and `src`. Where that
+/// is `best` or `src` itself, it stays or becomes that tile (borrowed: the
+/// caller keeps both alive); otherwise the join is written into `made`, a
+/// tile only this caller holds, and `best` points there. (Null is all
+/// UNKNOWN.) Borrowing matters: taking and dropping references to tiles
+/// that other threads read contends for their cache lines.
+inline void join_tile(const Tile*& best, TileRef& made, const Tile* src) {
+  if (src == nullptr || src == best) return;
+  if (best == nullptr) {
+    best = src;
     return;
   }
   // three plain loops over the rows, which the compiler vectorises
   std::array<std::uint64_t, Tile::kSize> joined;
-  for (int r = 0; r < Tile::kSize; ++r) joined[r] = join_rows(cur->rows[r], src->rows[r]);
-  std::uint64_t gain_cur = 0, gain_src = 0;
-  for (int r = 0; r < Tile::kSize; ++r) gain_cur |= joined[r] ^ cur->rows[r];
+  for (int r = 0; r < Tile::kSize; ++r) joined[r] = join_rows(best->rows[r], src->rows[r]);
+  std::uint64_t gain_best = 0, gain_src = 0;
+  for (int r = 0; r < Tile::kSize; ++r) gain_best |= joined[r] ^ best->rows[r];
   for (int r = 0; r < Tile::kSize; ++r) gain_src |= joined[r] ^ src->rows[r];
-  const bool same_cur = gain_cur == 0, same_src = gain_src == 0;
-  if (same_cur) return;
-  if (same_src) {
-    cur = TileRef::share(src);
-    fresh = false;
+  if (gain_best == 0) return;
+  if (gain_src == 0) {
+    best = src;
     return;
   }
-  if (!fresh) {
-    cur = TileRef::make();
-    fresh = true;
-  }
-  Tile& t = cur.writable();
+  if (!made) made = TileRef::make();
+  Tile& t = made.writable();
   t.rows = joined;
   t.recount();
+  best = &t;
+}
+
+/// The reference to keep for a join's result `best`: `made` if it is that.
+[[nodiscard]] inline TileRef keep_joined(const Tile* best, TileRef& made) {
+  return best == made.get() ? std::move(made) : TileRef::share(best);
 }
 
 }  // namespace swarmex

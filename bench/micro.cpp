@@ -69,10 +69,10 @@ void BM_JoinTile(benchmark::State& state) {
   a.apply(ups.data(), ups.size(), nullptr);
   int tile = 0;
   for (auto _ : state) {
-    TileRef cur = TileRef::share(a.tile(tile));
-    bool fresh = false;
-    join_tile(cur, fresh, b.tile(tile));
-    benchmark::DoNotOptimize(cur.get());
+    const Tile* best = a.tile(tile);
+    TileRef made;
+    join_tile(best, made, b.tile(tile));
+    benchmark::DoNotOptimize(best);
     tile = (tile + 1) % a.tile_count();
   }
   state.SetItemsProcessed(state.iterations() * Tile::kCells);

@@ -68,10 +68,10 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
   for (std::size_t k = 0; k < offers.size();) {
     const std::int32_t t = offers[k].tile;
     const Tile* had = mine.tile(t);
-    TileRef cur = TileRef::share(had);
-    bool fresh = false;
-    for (; k < offers.size() && offers[k].tile == t; ++k) join_tile(cur, fresh, offers[k].content);
-    if (cur.get() != had) out.push_back({t, std::move(cur)});
+    const Tile* best = had;
+    TileRef made;
+    for (; k < offers.size() && offers[k].tile == t; ++k) join_tile(best, made, offers[k].content);
+    if (best != had) out.push_back({t, keep_joined(best, made)});
   }
   if (offers.capacity() > (1u << 14)) std::vector<Offer>().swap(offers);
   if (seen_.capacity() > (1u << 15)) std::vector<const Tile*>().swap(seen_);

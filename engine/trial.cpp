@@ -92,10 +92,11 @@ std::vector<std::uint8_t> joined_map(const std::vector<LocalMap>& maps) {
   for (const LocalMap& m : maps) {
     m.for_each_tile([&](int t, const Tile& tile) {
       if (!done.insert(&tile).second) return;
-      TileRef cur = TileRef::share(all.tile(t));
-      bool fresh = false;
-      join_tile(cur, fresh, &tile);
-      TileUpdate u{t, std::move(cur)};
+      const Tile* best = all.tile(t);
+      TileRef made;
+      join_tile(best, made, &tile);
+      if (best == all.tile(t)) return;
+      TileUpdate u{t, keep_joined(best, made)};
       all.install(&u, 1, nullptr);
     });
   }
