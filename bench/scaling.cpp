@@ -4,7 +4,10 @@
 // profile and CSV rows (prefix "csv,").
 //
 //   build/bench/scaling [--seconds S] [--rows 100,1000,10000] [--sharing range,global,none]
-//                       [--threads 1,2] [--max-gib G]
+//                       [--threads 1,2]
+//
+// floor_s is the issue's floor for the row: every grid cell the beams
+// entered at 2 ns, spread over the threads.
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -87,39 +90,30 @@ int main(int argc, char** argv) {
   std::vector<std::string> rows_arg = {"100", "1000", "10000"};
   std::vector<std::string> sharings = {"range", "global", "none"};
   std::vector<std::string> threads_arg = {"1", "2"};
-  double max_gib = 20;
   for (int a = 1; a + 1 < argc; a += 2) {
     if (!std::strcmp(argv[a], "--seconds")) seconds = std::atof(argv[a + 1]);
     if (!std::strcmp(argv[a], "--rows")) rows_arg = split(argv[a + 1]);
     if (!std::strcmp(argv[a], "--sharing")) sharings = split(argv[a + 1]);
     if (!std::strcmp(argv[a], "--threads")) threads_arg = split(argv[a + 1]);
-    if (!std::strcmp(argv[a], "--max-gib")) max_gib = std::atof(argv[a + 1]);
   }
   const std::vector<Row> all = {{100, 30}, {1000, 100}, {10000, 300}};
-  std::printf("%7s %6s %7s %7s %9s %9s %12s %14s %9s   %s\n", "robots", "world", "sharing", "threads",
-              "wall_s", "rtf", "scans_per_s", "cells_per_s", "rss_mib", "profile (s): sense map share control move observe");
+  std::printf("%7s %6s %7s %7s %9s %9s %9s %12s %14s %9s   %s\n", "robots", "world", "sharing", "threads",
+              "wall_s", "floor_s", "rtf", "scans_per_s", "cells_per_s", "rss_mib", "profile (s): sense map share control move observe");
   std::vector<std::string> csv;
   for (const Row& row : all) {
     if (std::find(rows_arg.begin(), rows_arg.end(), std::to_string(row.robots)) == rows_arg.end()) continue;
-    // dense local maps: one byte a cell a robot (issue 5 replaces them)
-    const double cells = (row.world_m / 0.02) * (row.world_m / 0.02);
-    const double gib = cells * row.robots / (1024.0 * 1024 * 1024);
     for (const std::string& sharing : sharings) {
       for (const std::string& t : threads_arg) {
         const int threads = std::atoi(t.c_str());
-        if (sharing != "global" && gib > max_gib) {
-          std::printf("%7d %4.0f m %7s %7d   skipped: dense local maps need %.0f GiB\n", row.robots,
-                      row.world_m, sharing.c_str(), threads, gib);
-          continue;
-        }
         const Measured m = measure(row, sharing, threads, seconds);
         if (!m.ok) {
           std::printf("%7d %4.0f m %7s %7d   failed\n", row.robots, row.world_m, sharing.c_str(), threads);
           continue;
         }
         const auto& p = m.profile.seconds;
-        std::printf("%7d %4.0f m %7s %7d %9.2f %9.1f %12.0f %14.3e %9.0f   %.2f %.2f %.2f %.2f %.2f %.2f\n",
-                    row.robots, row.world_m, sharing.c_str(), threads, m.wall, m.rtf, m.scans_per_s,
+        const double floor_s = 2e-9 * static_cast<double>(m.profile.cells_traversed) / threads;
+        std::printf("%7d %4.0f m %7s %7d %9.2f %9.2f %9.1f %12.0f %14.3e %9.0f   %.2f %.2f %.2f %.2f %.2f %.2f\n",
+                    row.robots, row.world_m, sharing.c_str(), threads, m.wall, floor_s, m.rtf, m.scans_per_s,
                     m.cells_per_s, m.rss_mib, p[kSense], p[kMap], p[kShare], p[kControl], p[kMove],
                     p[kObserve]);
         std::printf("%41s bytes per robot: maps %.0f, scan %.0f, state %.0f; world %.0f MiB\n", "",
@@ -127,8 +121,8 @@ int main(int argc, char** argv) {
                     m.profile.state_bytes_per_robot, m.profile.world_bytes / (1024.0 * 1024));
         std::fflush(stdout);
         char line[512];
-        std::snprintf(line, sizeof line, "csv,%d,%.0f,%s,%d,%.3f,%.2f,%.0f,%.0f,%.1f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.0f,%.0f,%.0f",
-                      row.robots, row.world_m, sharing.c_str(), threads, m.wall, m.rtf, m.scans_per_s,
+        std::snprintf(line, sizeof line, "csv,%d,%.0f,%s,%d,%.3f,%.3f,%.2f,%.0f,%.0f,%.1f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.0f,%.0f,%.0f",
+                      row.robots, row.world_m, sharing.c_str(), threads, m.wall, floor_s, m.rtf, m.scans_per_s,
                       m.cells_per_s, m.rss_mib, p[kSense], p[kMap], p[kShare], p[kControl], p[kMove],
                       p[kObserve], m.profile.map_bytes_per_robot, m.profile.scan_bytes_per_robot,
                       m.profile.state_bytes_per_robot);
@@ -136,7 +130,7 @@ int main(int argc, char** argv) {
       }
     }
   }
-  std::printf("\ncsv,robots,world_m,sharing,threads,wall_s,rtf,scans_per_s,cells_per_s,peak_rss_mib,"
+  std::printf("\ncsv,robots,world_m,sharing,threads,wall_s,floor_s,rtf,scans_per_s,cells_per_s,peak_rss_mib,"
               "sense_s,map_s,share_s,control_s,move_s,observe_s,map_bytes_per_robot,scan_bytes_per_robot,"
               "state_bytes_per_robot\n");
   for (const auto& l : csv) std::printf("%s\n", l.c_str());

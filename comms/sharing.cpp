@@ -70,7 +70,15 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     const Tile* had = mine.tile(t);
     const Tile* best = had;
     TileRef made;
-    for (; k < offers.size() && offers[k].tile == t; ++k) join_tile(best, made, offers[k].content);
+    for (; k < offers.size() && offers[k].tile == t; ++k) {
+      // the offered tiles sit in other robots' memory: fetch the next ones
+      // while joining this one
+      if (k + 2 < offers.size()) {
+        const char* next = reinterpret_cast<const char*>(offers[k + 2].content->rows.data());
+        for (int line = 0; line < static_cast<int>(sizeof(Tile::rows)); line += 64) __builtin_prefetch(next + line);
+      }
+      join_tile(best, made, offers[k].content);
+    }
     if (best != had) out.push_back({t, keep_joined(best, made)});
   }
   if (offers.capacity() > (1u << 14)) std::vector<Offer>().swap(offers);

@@ -1,6 +1,6 @@
-// Large swarms: determinism at 1,000 robots and a 10,000-robot smoke run.
-// (Per-robot dense maps do not fit at these sizes yet, so both use the one
-// global map; issue 5 brings sparse shared maps.)
+// Large swarms: determinism at 1,000 robots in every sharing mode (range
+// sharing is where tiles are shared between maps across threads), and a
+// 10,000-robot smoke run.
 
 #include <catch2/catch.hpp>
 
@@ -10,19 +10,23 @@
 using namespace swarmex;
 
 TEST_CASE("1,000 robots give the same results on 1, 2 and 8 threads", "[scale][determinism]") {
+  const std::string mode = GENERATE("range", "none", "global");
   const World w = prepare_world(parse_scenario(
-      "", "scale", {"robots=1000", "world_size_m=100", "sharing.mode=global", "time_limit_s=3",
-                    "stop.when_settled=false", "stop.when_explored=false"}));
+      "", "scale", {"robots=1000", "world_size_m=100", "sharing.mode=" + mode,
+                    mode == "range" ? "time_limit_s=1" : "time_limit_s=3", "stop.when_settled=false",
+                    "stop.when_explored=false"}));
   TrialOptions opt;
   opt.grain = 16;
   const TrialResult one = with_threads(1, [&] { return run_trial(w, 5, opt); });
   for (int threads : {2, 8}) {
     const TrialResult r = with_threads(threads, [&] { return run_trial(w, 5, opt); });
-    INFO(threads << " threads");
+    INFO(mode << " on " << threads << " threads");
     CHECK(r.summary.digest == one.summary.digest);
     CHECK(r.coverage == one.coverage);
+    CHECK(r.combined_map == one.combined_map);
   }
-  CHECK(one.summary.control_steps >= 1000 * 10);
+  CHECK(one.summary.control_steps >= 1000 * (mode == "range" ? 4 : 10));
+  if (mode == "range") CHECK(one.summary.bytes > 0);
 }
 
 TEST_CASE("10,000 robots start, sense, map and move on a 300 m caves map", "[scale][smoke]") {
