@@ -84,7 +84,6 @@ class LocalMap {
   void join(const LocalMap& other, std::vector<CellChange>* changes);
 
   // --- tiles ---
-  [[nodiscard]] int tiles_x() const { return tiles_x_; }
   [[nodiscard]] int tile_count() const { return tiles_x_ * tiles_y_; }
   /// The tile with this index (ty * tiles_x + tx), or null while all UNKNOWN.
   [[nodiscard]] const Tile* tile(int index) const {

@@ -102,7 +102,6 @@ class TileRef {
     if (p_->refs.load(std::memory_order_acquire) != 1) *this = copy_of(*p_);
     return *p_;
   }
-  [[nodiscard]] int holders() const { return p_ == nullptr ? 0 : p_->refs.load(std::memory_order_relaxed); }
 
  private:
   explicit TileRef(Tile* p) : p_(p) {}
