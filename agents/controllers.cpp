@@ -33,9 +33,18 @@ Eigen::Vector2d robot_force(const ControlInput& in, const ForceParams& p) {
 
 Eigen::Vector2d frontier_force(const ControlInput& in, const ForceParams& p) {
   Eigen::Vector2d f = Eigen::Vector2d::Zero();
-  in.map->for_each_frontier([&](double fx, double fy) {
+  auto cell = [&](double fx, double fy) {
     add_inverse_square(in.pose.x, in.pose.y, fx, fy, -p.q_frontier, p.radius_m, f);
-  });
+  };
+  if (p.frontier_far_m <= 0.0) {
+    in.map->for_each_frontier(cell);
+  } else {
+    in.map->for_each_frontier_near_far(in.pose.x, in.pose.y, p.frontier_far_m, cell,
+                                       [&](double cx, double cy, int n) {
+                                         add_inverse_square(in.pose.x, in.pose.y, cx, cy,
+                                                            -p.q_frontier * n, p.radius_m, f);
+                                       });
+  }
   return f;
 }
 

@@ -22,6 +22,9 @@ struct ForceParams {
   double q_robot = 1.0;
   double robot_range_m = 2.0; ///< other robots within this repel
   double radius_m = 0.06;     ///< distances are clamped below at the body radius
+  /// Frontier tiles farther than this pull as one point at their centroid
+  /// (an approximation; 0: every cell exactly).
+  double frontier_far_m = 0.0;
 };
 
 struct MotionParams {

@@ -106,9 +106,7 @@ class LocalMap::Writer {
     if (before == value) return;
     if (tile_ == nullptr) make_writable();
     tile_->set(ix & (Tile::kSize - 1), iy & (Tile::kSize - 1), value);
-    if (before == kUnknown) ++tile_->known;
-    if (before == kFrontier) --tile_->frontiers;
-    if (value == kFrontier) ++tile_->frontiers;
+    tile_->count_change(ix & (Tile::kSize - 1), iy & (Tile::kSize - 1), before, value);
     if (value < before) m_.note_drop(ty_ * m_.tiles_x_ + tx_);
     if (changes_ != nullptr) changes_->push_back({m_.geometry_.index(ix, iy), before, value});
   }

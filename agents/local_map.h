@@ -127,6 +127,39 @@ class LocalMap {
   }
   [[nodiscard]] std::int64_t frontier_count() const { return frontier_count_; }
 
+  /// As for_each_frontier, except that a tile whose nearest point lies
+  /// farther than `far_m` from (x, y) comes as one call far(cx, cy, n): its
+  /// n FRONTIER cells at their centroid (exact, from integer sums).
+  template <class Near, class Far>
+  void for_each_frontier_near_far(double x, double y, double far_m, Near&& near, Far&& far) const {
+    const double res = geometry_.resolution_m, side = Tile::kSize * res, far2 = far_m * far_m;
+    for (int b : block_list_) {
+      const Block& blk = *blocks_[b];
+      for (int w = 0; w < kBlockTiles / 64; ++w) {
+        for (std::uint64_t m = blk.frontier_mask[w]; m != 0; m &= m - 1) {
+          const int s = w * 64 + std::countr_zero(m);
+          const int t = tile_index(b, s);
+          const int x0 = (t % tiles_x_) << Tile::kShift;
+          const int y0 = (t / tiles_x_) << Tile::kShift;
+          const Tile& tile = *blk.tiles[s].get();
+          const double dx = std::max({0.0, x0 * res - x, x - (x0 * res + side)});
+          const double dy = std::max({0.0, y0 * res - y, y - (y0 * res + side)});
+          if (dx * dx + dy * dy > far2) {
+            const double n = tile.frontiers;
+            far((x0 + tile.frontier_col_sum / n + 0.5) * res, (y0 + tile.frontier_row_sum / n + 0.5) * res,
+                tile.frontiers);
+            continue;
+          }
+          for (int row = 0; row < Tile::kSize; ++row) {
+            for (std::uint64_t l = frontier_lanes(tile.rows[row]); l != 0; l &= l - 1) {
+              near(geometry_.center_x(x0 + std::countr_zero(l) / 2), geometry_.center_y(y0 + row));
+            }
+          }
+        }
+      }
+    }
+  }
+
   // --- change tracking for delta sharing ---
   /// Incremented by every integrate(), apply(), install() and join(); tiles
   /// remember the value of their last change.

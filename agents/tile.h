@@ -28,10 +28,17 @@ struct Tile {
   mutable std::atomic<std::int32_t> refs{1};  // holders (counted through const pointers too)
   std::uint16_t known = 0;      ///< cells not UNKNOWN
   std::uint16_t frontiers = 0;  ///< FRONTIER cells
+  std::uint16_t frontier_col_sum = 0;  ///< sums of the FRONTIER cells' columns and rows
+  std::uint16_t frontier_row_sum = 0;  ///< (at most 31 x 1,024: they fit)
   std::array<std::uint64_t, kSize> rows{};  ///< cell (col, row) at bits 2 col of rows[row]
 
   Tile() = default;
-  Tile(const Tile& o) : known(o.known), frontiers(o.frontiers), rows(o.rows) {}
+  Tile(const Tile& o)
+      : known(o.known),
+        frontiers(o.frontiers),
+        frontier_col_sum(o.frontier_col_sum),
+        frontier_row_sum(o.frontier_row_sum),
+        rows(o.rows) {}
   Tile& operator=(const Tile&) = delete;
 
   [[nodiscard]] std::uint8_t get(int col, int row) const {
@@ -40,8 +47,22 @@ struct Tile {
   void set(int col, int row, std::uint8_t v) {
     rows[row] = (rows[row] & ~(std::uint64_t{3} << (2 * col))) | (std::uint64_t{v} << (2 * col));
   }
-  /// Recomputes `known` and `frontiers` from the cells.
+  /// Recomputes the counts and sums from the cells.
   void recount();
+  /// Keeps the counts and sums when cell (col, row) goes from `before` to `after`.
+  void count_change(int col, int row, std::uint8_t before, std::uint8_t after) {
+    if (before == kUnknown) ++known;
+    if (before == kFrontier) {
+      --frontiers;
+      frontier_col_sum = static_cast<std::uint16_t>(frontier_col_sum - col);
+      frontier_row_sum = static_cast<std::uint16_t>(frontier_row_sum - row);
+    }
+    if (after == kFrontier) {
+      ++frontiers;
+      frontier_col_sum = static_cast<std::uint16_t>(frontier_col_sum + col);
+      frontier_row_sum = static_cast<std::uint16_t>(frontier_row_sum + row);
+    }
+  }
 };
 
 // Per-row lane masks: bit 2c is set where cell c has the property.
@@ -61,13 +82,19 @@ inline constexpr std::uint64_t kLaneLow = 0x5555555555555555ULL;
 }
 
 inline void Tile::recount() {
-  int k = 0, f = 0;
-  for (std::uint64_t r : rows) {
-    k += std::popcount(known_lanes(r));
-    f += std::popcount(frontier_lanes(r));
+  int k = 0, f = 0, cs = 0, rs = 0;
+  for (int row = 0; row < kSize; ++row) {
+    k += std::popcount(known_lanes(rows[row]));
+    const std::uint64_t fl = frontier_lanes(rows[row]);
+    const int n = std::popcount(fl);
+    f += n;
+    rs += n * row;
+    for (std::uint64_t l = fl; l != 0; l &= l - 1) cs += std::countr_zero(l) / 2;
   }
   known = static_cast<std::uint16_t>(k);
   frontiers = static_cast<std::uint16_t>(f);
+  frontier_col_sum = static_cast<std::uint16_t>(cs);
+  frontier_row_sum = static_cast<std::uint16_t>(rs);
 }
 
 /// One counted reference to a tile (or none).

@@ -13,3 +13,6 @@ target_link_libraries(scaling PRIVATE swarmex_engine)
 find_package(benchmark REQUIRED)
 add_executable(micro micro.cpp)
 target_link_libraries(micro PRIVATE swarmex_engine benchmark::benchmark)
+
+add_executable(frontier_far frontier_far.cpp)
+target_link_libraries(frontier_far PRIVATE swarmex_engine)

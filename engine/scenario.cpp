@@ -63,6 +63,9 @@ const std::vector<KeyDef>& key_table() {
       {"forces.q_robot", &Spec::q_robot, 0, kBig, false, "robot repulsion strength Q_robot"},
       {"forces.robot_range_m", &Spec::robot_force_range_m, 0, kBig, false,
        "other robots closer than this repel"},
+      {"forces.frontier_far_m", &Spec::frontier_far_m, 0, kBig, false,
+       "approximation: frontier tiles (32 x 32 cells) farther than this pull as one point at "
+       "their centroid (0 = every frontier cell exactly; docs/performance.md gives the error)"},
       {"sensor.beams", &Spec::sensor_beams, 1, 3600, false, "number of range beams"},
       {"sensor.first_bearing_deg", &Spec::sensor_first_bearing_deg, -360, 360, false,
        "bearing of beam 0 relative to the heading"},

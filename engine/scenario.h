@@ -42,6 +42,7 @@ struct Spec {
   double k_rot = 1.5707963267948966;  // 0.5 pi rad/s
   double q_robot = 1.0;
   double robot_force_range_m = 2.0;
+  double frontier_far_m = 0.0;  // 0: exact frontier force
   // sensor
   std::int64_t sensor_beams = 35;
   double sensor_first_bearing_deg = -170.0;

@@ -107,6 +107,7 @@ World prepare_world(const Spec& spec, OccupancyGrid grid, std::string map_label)
   w.forces.q_frontier = cal.q_frontier;
   w.forces.q_robot = spec.q_robot;
   w.forces.robot_range_m = spec.robot_force_range_m;
+  w.forces.frontier_far_m = spec.frontier_far_m;
   w.forces.radius_m = spec.robot_radius_m;
   w.motion.k_fwd = spec.k_fwd;
   w.motion.b_fwd = spec.b_fwd;

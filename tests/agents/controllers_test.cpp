@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
+#include <random>
 
 using namespace swarmex;
 using namespace swarmex::agents;
@@ -75,4 +76,50 @@ TEST_CASE("walls repel, robots repel, frontiers attract", "[controllers]") {
   in.hit = none;
   CHECK(FrontierForces(p, MotionParams{}).control(in).w > 0.0);
   CHECK(VirtualForces(p, MotionParams{}).control(in).w == 0.0);
+}
+
+TEST_CASE("far frontier tiles pull as their centroid; near ones and the default stay exact",
+          "[controllers][frontier]") {
+  // frontier cells scattered over a 20 m x 20 m map, seen from its middle
+  const GridGeometry geo{1000, 1000, 0.02};
+  LocalMap map(geo);
+  std::mt19937 rng(11);
+  std::vector<CellUpdate> ups;
+  for (int k = 0; k < 20000; ++k) {
+    ups.push_back({geo.index(static_cast<int>(rng() % 1000), static_cast<int>(rng() % 1000)), kFrontier});
+  }
+  map.apply(ups.data(), ups.size(), nullptr);
+  ControlInput in;
+  in.pose = {10.01, 9.37, 0.0};
+  in.map = &map;
+  ForceParams exact;
+  const Eigen::Vector2d fe = frontier_force(in, exact);
+  // a threshold beyond the map changes nothing, bit for bit
+  ForceParams huge = exact;
+  huge.frontier_far_m = 100.0;
+  CHECK(frontier_force(in, huge) == fe);
+  // the error falls as the threshold grows
+  double last = 1.0;
+  for (double far : {1.0, 2.0, 4.0, 8.0}) {
+    ForceParams p = exact;
+    p.frontier_far_m = far;
+    const double rel = (frontier_force(in, p) - fe).norm() / fe.norm();
+    INFO("far_m " << far << ": relative error " << rel);
+    CHECK(rel < (far < 2 ? 0.05 : 2e-3));
+    CHECK(rel < last);
+    last = rel;
+  }
+  // one far tile of two cells pulls exactly as two cells at their centroid
+  LocalMap two(geo);
+  const CellUpdate pair[] = {{geo.index(900, 900), kFrontier}, {geo.index(903, 910), kFrontier}};
+  two.apply(pair, 2, nullptr);
+  in.map = &two;
+  ForceParams p = exact;
+  p.frontier_far_m = 1.0;
+  Eigen::Vector2d want = Eigen::Vector2d::Zero();
+  add_inverse_square(in.pose.x, in.pose.y, (901.5 + 0.5) * 0.02, (905 + 0.5) * 0.02, -2 * p.q_frontier,
+                     p.radius_m, want);
+  const Eigen::Vector2d got = frontier_force(in, p);
+  CHECK(got.x() == Approx(want.x()).epsilon(1e-12));
+  CHECK(got.y() == Approx(want.y()).epsilon(1e-12));
 }
