@@ -116,7 +116,8 @@ class LocalMap {
           const int x0 = (t % tiles_x_) << Tile::kShift;
           const int y0 = (t / tiles_x_) << Tile::kShift;
           const Tile& tile = *blk.tiles[s].get();
-          for (int row = 0; row < Tile::kSize; ++row) {
+          for (std::uint32_t rm = tile.frontier_rows; rm != 0; rm &= rm - 1) {
+            const int row = std::countr_zero(rm);
             for (std::uint64_t l = frontier_lanes(tile.rows[row]); l != 0; l &= l - 1) {
               f(geometry_.center_x(x0 + std::countr_zero(l) / 2), geometry_.center_y(y0 + row));
             }
@@ -150,7 +151,8 @@ class LocalMap {
                 tile.frontiers);
             continue;
           }
-          for (int row = 0; row < Tile::kSize; ++row) {
+          for (std::uint32_t rm = tile.frontier_rows; rm != 0; rm &= rm - 1) {
+            const int row = std::countr_zero(rm);
             for (std::uint64_t l = frontier_lanes(tile.rows[row]); l != 0; l &= l - 1) {
               near(geometry_.center_x(x0 + std::countr_zero(l) / 2), geometry_.center_y(y0 + row));
             }

@@ -20,6 +20,12 @@
 
 namespace swarmex {
 
+// Per-row lane masks: bit 2c is set where cell c has the property.
+inline constexpr std::uint64_t kLaneLow = 0x5555555555555555ULL;
+[[nodiscard]] inline std::uint64_t known_lanes(std::uint64_t r) { return (r | (r >> 1)) & kLaneLow; }
+[[nodiscard]] inline std::uint64_t frontier_lanes(std::uint64_t r) { return r & ~(r >> 1) & kLaneLow; }
+[[nodiscard]] inline std::uint64_t wall_lanes(std::uint64_t r) { return r & (r >> 1) & kLaneLow; }
+
 struct Tile {
   static constexpr int kShift = 5;
   static constexpr int kSize = 1 << kShift;  ///< cells a side
@@ -30,6 +36,7 @@ struct Tile {
   std::uint16_t frontiers = 0;  ///< FRONTIER cells
   std::uint16_t frontier_col_sum = 0;  ///< sums of the FRONTIER cells' columns and rows
   std::uint16_t frontier_row_sum = 0;  ///< (at most 31 x 1,024: they fit)
+  std::uint32_t frontier_rows = 0;     ///< bit r: row r holds a FRONTIER cell
   std::array<std::uint64_t, kSize> rows{};  ///< cell (col, row) at bits 2 col of rows[row]
 
   Tile() = default;
@@ -38,6 +45,7 @@ struct Tile {
         frontiers(o.frontiers),
         frontier_col_sum(o.frontier_col_sum),
         frontier_row_sum(o.frontier_row_sum),
+        frontier_rows(o.frontier_rows),
         rows(o.rows) {}
   Tile& operator=(const Tile&) = delete;
 
@@ -49,27 +57,24 @@ struct Tile {
   }
   /// Recomputes the counts and sums from the cells.
   void recount();
-  /// Keeps the counts and sums when cell (col, row) goes from `before` to `after`.
+  /// Keeps the counts and sums when cell (col, row) went from `before` to
+  /// `after` (call it after the cell is set).
   void count_change(int col, int row, std::uint8_t before, std::uint8_t after) {
     if (before == kUnknown) ++known;
     if (before == kFrontier) {
       --frontiers;
       frontier_col_sum = static_cast<std::uint16_t>(frontier_col_sum - col);
       frontier_row_sum = static_cast<std::uint16_t>(frontier_row_sum - row);
+      if (frontier_lanes(rows[row]) == 0) frontier_rows &= ~(std::uint32_t{1} << row);
     }
     if (after == kFrontier) {
       ++frontiers;
       frontier_col_sum = static_cast<std::uint16_t>(frontier_col_sum + col);
       frontier_row_sum = static_cast<std::uint16_t>(frontier_row_sum + row);
+      frontier_rows |= std::uint32_t{1} << row;
     }
   }
 };
-
-// Per-row lane masks: bit 2c is set where cell c has the property.
-inline constexpr std::uint64_t kLaneLow = 0x5555555555555555ULL;
-[[nodiscard]] inline std::uint64_t known_lanes(std::uint64_t r) { return (r | (r >> 1)) & kLaneLow; }
-[[nodiscard]] inline std::uint64_t frontier_lanes(std::uint64_t r) { return r & ~(r >> 1) & kLaneLow; }
-[[nodiscard]] inline std::uint64_t wall_lanes(std::uint64_t r) { return r & (r >> 1) & kLaneLow; }
 
 /// Cell-wise maximum of two rows (the join UNKNOWN < FRONTIER < FREE < WALL
 /// is the maximum of the 2-bit codes).
@@ -83,18 +88,21 @@ inline constexpr std::uint64_t kLaneLow = 0x5555555555555555ULL;
 
 inline void Tile::recount() {
   int k = 0, f = 0, cs = 0, rs = 0;
+  std::uint32_t fr = 0;
   for (int row = 0; row < kSize; ++row) {
     k += std::popcount(known_lanes(rows[row]));
     const std::uint64_t fl = frontier_lanes(rows[row]);
     const int n = std::popcount(fl);
     f += n;
     rs += n * row;
+    if (n > 0) fr |= std::uint32_t{1} << row;
     for (std::uint64_t l = fl; l != 0; l &= l - 1) cs += std::countr_zero(l) / 2;
   }
   known = static_cast<std::uint16_t>(k);
   frontiers = static_cast<std::uint16_t>(f);
   frontier_col_sum = static_cast<std::uint16_t>(cs);
   frontier_row_sum = static_cast<std::uint16_t>(rs);
+  frontier_rows = fr;
 }
 
 /// One counted reference to a tile (or none).

@@ -68,3 +68,40 @@ TEST_CASE("frontier cells are listed by block, tile, row and column", "[tile]") 
   CHECK(got == want);
   CHECK(m.frontier_count() == 4);
 }
+
+TEST_CASE("a tile's counts, frontier sums and frontier rows always match its cells", "[tile]") {
+  const GridGeometry geo{200, 120, 0.02};
+  std::mt19937 rng(9);
+  LocalMap a(geo), b(geo);
+  for (int step = 0; step < 200; ++step) {
+    // scans of short random beams (WALLs get freed again), joins both ways
+    Scan scan;
+    scan.reset(8);
+    for (int k = 0; k < 8; ++k) {
+      const int x = static_cast<int>(rng() % 190), y = static_cast<int>(rng() % 120);
+      for (int c = 0; c < 1 + static_cast<int>(rng() % 9); ++c) scan.cells.push_back(geo.index(x + c, y));
+      scan.hit[k] = rng() % 3 == 0 ? kHitWall : kHitNone;
+      scan.end[k] = static_cast<std::int32_t>(scan.cells.size());
+    }
+    (step % 2 ? a : b).integrate(scan, nullptr);
+    if (step % 7 == 0) a.join(b, nullptr);
+    if (step % 11 == 0) b.join(a, nullptr);
+  }
+  int tiles = 0;
+  for (const LocalMap* m : {&a, &b}) {
+    std::int64_t frontiers = 0;
+    m->for_each_tile([&](int, const Tile& t) {
+      Tile fresh(t);
+      fresh.recount();
+      REQUIRE(t.known == fresh.known);
+      REQUIRE(t.frontiers == fresh.frontiers);
+      REQUIRE(t.frontier_col_sum == fresh.frontier_col_sum);
+      REQUIRE(t.frontier_row_sum == fresh.frontier_row_sum);
+      REQUIRE(t.frontier_rows == fresh.frontier_rows);
+      frontiers += t.frontiers;
+      ++tiles;
+    });
+    CHECK(m->frontier_count() == frontiers);
+  }
+  CHECK(tiles > 10);
+}
