@@ -1,14 +1,16 @@
 #include "agents/local_map.h"
 
 #include <algorithm>
+#include <cassert>
 
 namespace swarmex {
 
-LocalMap::LocalMap(const GridGeometry& geometry)
+LocalMap::LocalMap(const GridGeometry& geometry, std::size_t change_log_keep)
     : geometry_(geometry),
       tiles_x_((geometry.width + Tile::kSize - 1) >> Tile::kShift),
       tiles_y_((geometry.height + Tile::kSize - 1) >> Tile::kShift),
-      blocks_x_((tiles_x_ + (1 << kBlockShift) - 1) >> kBlockShift) {
+      blocks_x_((tiles_x_ + (1 << kBlockShift) - 1) >> kBlockShift),
+      change_log_keep_(change_log_keep) {
   const int blocks_y = (tiles_y_ + (1 << kBlockShift) - 1) >> kBlockShift;
   blocks_.resize(static_cast<std::size_t>(blocks_x_) * blocks_y);
 }
@@ -25,6 +27,7 @@ LocalMap::LocalMap(const LocalMap& other)
       version_(other.version_),
       change_log_(other.change_log_),
       change_log_from_(other.change_log_from_),
+      change_log_keep_(other.change_log_keep_),
       drop_log_(other.drop_log_),
       drop_log_compacted_(other.drop_log_compacted_) {
   for (int b : block_list_) blocks_[b] = std::make_unique<Block>(*other.blocks_[b]);
@@ -47,14 +50,18 @@ void LocalMap::note_tile(int b, int slot, int known_before, int frontiers_before
   Block& blk = *blocks_[b];
   const Tile& t = *blk.tiles[slot].get();
   if (blk.version[slot] != version_) {
-    change_log_.push_back({version_, (b << (2 * kBlockShift)) | slot});
-    if (change_log_.size() > 2 * kChangeLogKeep) {
-      // keep the newest entries, cut at a version boundary
-      std::size_t cut = change_log_.size() - kChangeLogKeep;
-      while (cut > 0 && change_log_[cut - 1].version == change_log_[cut].version) --cut;
-      change_log_from_ = change_log_[cut].version;
-      change_log_.erase(change_log_.begin(), change_log_.begin() + static_cast<std::ptrdiff_t>(cut));
+    const bool new_version = change_log_.empty() || change_log_.back().version != version_;
+    if (new_version && change_log_.size() > 2 * change_log_keep_) {
+      // keep fewer than `keep` of the newest entries: drop every version up
+      // to the one `keep` entries from the end, whole (versions before this
+      // one are complete)
+      const std::uint32_t last_dropped = change_log_[change_log_.size() - change_log_keep_].version;
+      const auto cut = std::upper_bound(change_log_.begin(), change_log_.end(), last_dropped,
+                                        [](std::uint32_t v, const TileStamp& e) { return v < e.version; });
+      change_log_.erase(change_log_.begin(), cut);
+      change_log_from_ = last_dropped + 1;
     }
+    change_log_.push_back({version_, (b << (2 * kBlockShift)) | slot});
   }
   blk.version[slot] = version_;
   blk.max_version = version_;
@@ -227,6 +234,11 @@ void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellC
     const int b = block_of(u.tile), s = slot_of(u.tile);
     TileRef& old = block(b).tiles[s];
     if (u.ref.get() == old.get()) continue;
+#ifndef NDEBUG
+    for (int row = 0; row < Tile::kSize; ++row) {  // a merge lowers no cell
+      assert(!old || join_rows(old->rows[row], u.ref->rows[row]) == u.ref->rows[row]);
+    }
+#endif
     const int known_before = old ? old->known : 0;
     const int frontiers_before = old ? old->frontiers : 0;
     if (changes != nullptr) {

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -46,11 +47,12 @@ class LocalMap {
  public:
   static constexpr int kBlockShift = 4;  ///< blocks of 16 x 16 tiles
   static constexpr int kBlockTiles = 1 << (2 * kBlockShift);
-  /// Recent tile changes remembered for delta sharing (at most twice this).
+  /// Recent tile changes remembered for delta sharing: up to twice this
+  /// (plus one version's worth) before older versions are dropped.
   static constexpr std::size_t kChangeLogKeep = 2048;
 
   LocalMap() = default;
-  explicit LocalMap(const GridGeometry& geometry);
+  explicit LocalMap(const GridGeometry& geometry, std::size_t change_log_keep = kChangeLogKeep);
   /// A copy shares every tile.
   LocalMap(const LocalMap& other);
   LocalMap& operator=(const LocalMap& other);
@@ -107,24 +109,8 @@ class LocalMap {
   /// tile, row, column): the order depends on the map's content only.
   template <class F>
   void for_each_frontier(F&& f) const {
-    for (int b : block_list_) {
-      const Block& blk = *blocks_[b];
-      for (int w = 0; w < kBlockTiles / 64; ++w) {
-        for (std::uint64_t m = blk.frontier_mask[w]; m != 0; m &= m - 1) {
-          const int s = w * 64 + std::countr_zero(m);
-          const int t = tile_index(b, s);
-          const int x0 = (t % tiles_x_) << Tile::kShift;
-          const int y0 = (t / tiles_x_) << Tile::kShift;
-          const Tile& tile = *blk.tiles[s].get();
-          for (std::uint32_t rm = tile.frontier_rows; rm != 0; rm &= rm - 1) {
-            const int row = std::countr_zero(rm);
-            for (std::uint64_t l = frontier_lanes(tile.rows[row]); l != 0; l &= l - 1) {
-              f(geometry_.center_x(x0 + std::countr_zero(l) / 2), geometry_.center_y(y0 + row));
-            }
-          }
-        }
-      }
-    }
+    for_each_frontier_near_far(0.0, 0.0, std::numeric_limits<double>::infinity(), f,
+                               [](double, double, int) {});
   }
   [[nodiscard]] std::int64_t frontier_count() const { return frontier_count_; }
 
@@ -265,6 +251,7 @@ class LocalMap {
   // change from version change_log_from_ on
   std::vector<TileStamp> change_log_;
   std::uint32_t change_log_from_ = 1;
+  std::size_t change_log_keep_ = kChangeLogKeep;
   std::vector<TileStamp> drop_log_;  // ascending version
   std::size_t drop_log_compacted_ = 0;
 };

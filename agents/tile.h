@@ -8,7 +8,11 @@
 // Thread safety: holders on different threads may take and drop references
 // at once (the count is atomic). A tile's cells change only through a holder
 // that found itself alone, and the acquire/release pair on the count orders
-// that write after every other holder's last read.
+// that write after every other holder's last read. That needs one more
+// thing of the caller: while anyone may write tiles (writable()), nobody
+// may take a new reference to a tile it does not hold (share() of a
+// borrowed pointer). The trial's phases keep the two apart: borrowing
+// happens only while maps are read (collect), writing only after.
 
 #include <array>
 #include <atomic>

@@ -6,12 +6,13 @@
 namespace swarmex::comms {
 
 thread_local std::vector<const Tile*> RangeSharing::seen_;
+thread_local std::vector<int> RangeSharing::dropped_;
 
 void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const int* neighbours,
                            int count, std::vector<TileUpdate>& out, ShareStats& stats) {
   auto& seen = last_seen_[self];
   auto& offers = offers_[self];
-  std::vector<int> dropped;
+  std::vector<int>& dropped = dropped_;
   const LocalMap& mine = maps[self];
   offers.clear();
   for (int n = 0; n < count; ++n) {
@@ -41,7 +42,7 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     stats.messages += 1;
     stats.bytes += kHeaderBytes + sent * kTileBytes;
     it->sender_version = theirs.version();
-    it->receiver_version = mine.version() + 1;  // the install that follows
+    it->receiver_version = mine.version();  // (the install that follows lowers no cell)
   }
   // each tile joined once over the distinct contents offered for it (the
   // join's result does not depend on their order). Many senders offer the

@@ -49,7 +49,7 @@ class RangeSharing {
   struct Contact {
     int sender;
     std::uint32_t sender_version;    // sender's map when last merged
-    std::uint32_t receiver_version;  // receiver's map just after that merge
+    std::uint32_t receiver_version;  // receiver's map at that merge (its install drops nothing)
   };
   struct Offer {
     std::int32_t tile;
@@ -61,6 +61,7 @@ class RangeSharing {
   std::vector<std::vector<Offer>> offers_;
   // scratch of one collect (thread-local: receivers collect in parallel)
   static thread_local std::vector<const Tile*> seen_;
+  static thread_local std::vector<int> dropped_;
 };
 
 }  // namespace swarmex::comms

@@ -87,20 +87,23 @@ void hash_maps(const std::vector<LocalMap>& maps, XXH3_state_t* h) {
 
 // The swarm's map: the join of all maps (each distinct tile joined once).
 std::vector<std::uint8_t> joined_map(const std::vector<LocalMap>& maps) {
-  LocalMap all(maps[0].geometry());
+  const GridGeometry& g = maps[0].geometry();
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(g.cell_count()), kUnknown);
+  const int tiles_x = (g.width + Tile::kSize - 1) >> Tile::kShift;
   std::unordered_set<const Tile*> done;
   for (const LocalMap& m : maps) {
     m.for_each_tile([&](int t, const Tile& tile) {
       if (!done.insert(&tile).second) return;
-      const Tile* best = all.tile(t);
-      TileRef made;
-      join_tile(best, made, &tile);
-      if (best == all.tile(t)) return;
-      TileUpdate u{t, keep_joined(best, made)};
-      all.install(&u, 1, nullptr);
+      const int x0 = (t % tiles_x) << Tile::kShift, y0 = (t / tiles_x) << Tile::kShift;
+      for (int iy = y0; iy < std::min(y0 + Tile::kSize, g.height); ++iy) {
+        for (int ix = x0; ix < std::min(x0 + Tile::kSize, g.width); ++ix) {
+          std::uint8_t& c = out[g.index(ix, iy)];
+          c = std::max(c, tile.get(ix - x0, iy - y0));
+        }
+      }
     });
   }
-  return all.dense();
+  return out;
 }
 
 }  // namespace

@@ -8,8 +8,11 @@ using namespace swarmex;
 TEST_CASE("delta sharing equals the dense full-map join on random histories", "[sharing]") {
   const GridGeometry geo{560, 70, 0.02};  // two blocks of tiles
   const int robots = 5;
+  // a short change log makes senders fall back to their blocks' stamps
+  const std::size_t keep = GENERATE(std::size_t{4}, std::size_t{64}, LocalMap::kChangeLogKeep);
+  INFO("change log keeps " << keep);
   std::mt19937 rng(42);
-  std::vector<LocalMap> maps(robots, LocalMap(geo));
+  std::vector<LocalMap> maps(robots, LocalMap(geo, keep));
   std::vector<std::vector<std::uint8_t>> dense(robots, std::vector<std::uint8_t>(geo.cell_count(), 0));
   comms::RangeSharing sharing(robots);
   std::vector<comms::ShareStats> stats(robots);
@@ -35,7 +38,10 @@ TEST_CASE("delta sharing equals the dense full-map join on random histories", "[
       maps[i].integrate(scan, nullptr);
       for (int b = 0; b < 6; ++b) {
         const int first = scan.begin_of(b), last = scan.end[b] - 1;
-        for (int c = first; c < last; ++c) dense[i][scan.cells[c]] = kFree;
+        for (int c = first; c < last; ++c) {
+          drops += dense[i][scan.cells[c]] == kWall;
+          dense[i][scan.cells[c]] = kFree;
+        }
         std::uint8_t& e = dense[i][scan.cells[last]];
         if (scan.hit[b] == kHitWall) e = kWall;
         else if (e == kUnknown) e = kFrontier;
@@ -56,7 +62,6 @@ TEST_CASE("delta sharing equals the dense full-map join on random histories", "[
     }
     for (int i = 0; i < robots; ++i) maps[i].install(inbox[i].data(), inbox[i].size(), nullptr);
     for (int i = 0; i < robots; ++i) REQUIRE(maps[i].dense() == dense[i]);
-    drops += step;
   }
   CHECK(drops > 0);
   for (const auto& s : stats) {
