@@ -7,6 +7,15 @@ namespace swarmex::comms {
 
 thread_local std::vector<const Tile*> RangeSharing::seen_;
 thread_local std::vector<int> RangeSharing::dropped_;
+thread_local std::vector<std::int32_t> RangeSharing::group_of_;
+thread_local std::vector<RangeSharing::Group> RangeSharing::groups_;
+
+namespace {
+// a slot of a power-of-two open-addressing table
+std::size_t slot_hash(std::uint64_t key, std::size_t slots) {
+  return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> 32) & (slots - 1);
+}
+}  // namespace
 
 void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const int* neighbours,
                            int count, std::vector<TileUpdate>& out, ShareStats& stats) {
@@ -53,9 +62,9 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
   seen_.assign(slots, nullptr);
   std::size_t kept = 0;
   for (const Offer& o : offers) {
-    std::size_t h = (reinterpret_cast<std::uintptr_t>(o.content) >> 6) * 0x9E3779B97F4A7C15ULL >> 20;
-    for (;; ++h) {
-      const Tile*& e = seen_[h & (slots - 1)];
+    for (std::size_t h = slot_hash(reinterpret_cast<std::uintptr_t>(o.content) >> 6, slots);;
+         h = (h + 1) & (slots - 1)) {
+      const Tile*& e = seen_[h];
       if (e == o.content) break;
       if (e == nullptr) {
         e = o.content;
@@ -65,23 +74,36 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     }
   }
   offers.resize(kept);
-  std::sort(offers.begin(), offers.end(), [](const Offer& a, const Offer& b) { return a.tile < b.tile; });
-  for (std::size_t k = 0; k < offers.size();) {
-    const std::int32_t t = offers[k].tile;
-    const Tile* had = mine.tile(t);
-    const Tile* best = had;
-    TileRef made;
-    for (; k < offers.size() && offers[k].tile == t; ++k) {
-      // the offered tiles sit in other robots' memory: fetch the next ones
-      // while joining this one
-      if (k + 2 < offers.size()) {
-        const char* next = reinterpret_cast<const char*>(offers[k + 2].content->rows.data());
-        for (int line = 0; line < static_cast<int>(sizeof(Tile::rows)); line += 64) __builtin_prefetch(next + line);
-      }
-      join_tile(best, made, offers[k].content);
+  // group the offers by tile (joins within a tile commute, and tiles are
+  // installed independently, so no order is needed): a small open-addressing
+  // table from tile index to its group
+  slots = 64;
+  while (slots < 2 * kept) slots *= 2;
+  group_of_.assign(slots, -1);
+  groups_.clear();
+  for (std::size_t k = 0; k < kept; ++k) {
+    const Offer& o = offers[k];
+    // the offered tiles sit in other robots' memory: fetch ahead
+    if (k + 2 < kept) {
+      const char* next = reinterpret_cast<const char*>(offers[k + 2].content->rows.data());
+      for (int line = 0; line < static_cast<int>(sizeof(Tile::rows)); line += 64) __builtin_prefetch(next + line);
     }
-    if (best != had) out.push_back({t, keep_joined(best, made)});
+    std::size_t h = slot_hash(static_cast<std::uint64_t>(o.tile), slots);
+    while (group_of_[h] >= 0 && groups_[static_cast<std::size_t>(group_of_[h])].tile != o.tile) {
+      h = (h + 1) & (slots - 1);
+    }
+    if (group_of_[h] < 0) {
+      group_of_[h] = static_cast<std::int32_t>(groups_.size());
+      const Tile* had = mine.tile(o.tile);
+      groups_.push_back({o.tile, had, had, TileRef()});
+    }
+    Group& g = groups_[static_cast<std::size_t>(group_of_[h])];
+    join_tile(g.best, g.made, o.content);
   }
+  for (Group& g : groups_) {
+    if (g.best != g.had) out.push_back({g.tile, keep_joined(g.best, g.made)});
+  }
+  groups_.clear();  // drops the tiles made and not kept
   if (offers.capacity() > (1u << 14)) std::vector<Offer>().swap(offers);
   if (seen_.capacity() > (1u << 15)) std::vector<const Tile*>().swap(seen_);
 }

@@ -62,6 +62,14 @@ class RangeSharing {
   // scratch of one collect (thread-local: receivers collect in parallel)
   static thread_local std::vector<const Tile*> seen_;
   static thread_local std::vector<int> dropped_;
+  struct Group {
+    std::int32_t tile;
+    const Tile* had;   // the receiver's tile
+    const Tile* best;  // the join so far (borrowed, or `made`)
+    TileRef made;
+  };
+  static thread_local std::vector<std::int32_t> group_of_;
+  static thread_local std::vector<Group> groups_;
 };
 
 }  // namespace swarmex::comms
