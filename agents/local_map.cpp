@@ -108,7 +108,7 @@ class LocalMap::Writer {
     return t == nullptr ? std::uint8_t{kUnknown} : t->get(ix & (Tile::kSize - 1), iy & (Tile::kSize - 1));
   }
 
-  void set(int ix, int iy, std::uint8_t value) {
+  [[gnu::noinline]] void set(int ix, int iy, std::uint8_t value) {
     const std::uint8_t before = get(ix, iy);
     if (before == value) return;
     if (tile_ == nullptr) make_writable();
@@ -172,20 +172,15 @@ std::vector<std::uint8_t> LocalMap::dense() const {
 void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
   ++version_;
   Writer w(*this, changes);
-  const int width = geometry_.width;
-  const double inv_width = 1.0 / width;
   const int beams = static_cast<int>(scan.hit.size());
   for (int k = 0; k < beams; ++k) {
     const int first = scan.begin_of(k);
     const int last = scan.end[k] - 1;
     if (last < first) continue;  // dropped
-    // (cell + 0.5) / width lies at least 0.5 / width from an integer, far
-    // beyond the rounding error, so this row is exact for any grid; and each
-    // cell's is independent of the last, which keeps the loop short
     int ix = 0, iy = 0;
-    auto locate = [&](std::int32_t cell) {
-      iy = static_cast<int>((cell + 0.5) * inv_width);
-      ix = cell - iy * width;
+    auto locate = [&](ScanCell cell) {
+      ix = cell.ix;
+      iy = cell.iy;
     };
     // most cells are FREE already: look at the tile's rows directly and go
     // through the writer only for a cell that changes
@@ -206,8 +201,8 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
       w.set(ix, iy, kFree);
       rows = peek_rows(tx, ty);  // the write may have made or copied the tile
     }
-    const std::int32_t end_cell = scan.cells[last];
-    if (end_cell < 0) continue;  // the edge of the world
+    const ScanCell end_cell = scan.cells[last];
+    if (end_cell.outside()) continue;  // the edge of the world
     locate(end_cell);
     if (scan.hit[k] == kHitWall) {
       w.set(ix, iy, kWall);

@@ -38,14 +38,24 @@ struct BeamFan {
   }
 };
 
+/// A grid cell a beam entered, by column and row (grids have at most 65,534
+/// cells a side), or the world's edge.
+struct ScanCell {
+  static constexpr std::uint16_t kOutside = 0xFFFF;
+  std::uint16_t ix = kOutside;
+  std::uint16_t iy = kOutside;
+  [[nodiscard]] bool outside() const { return ix == kOutside; }
+};
+
 /// One scan, as the sensor produced it: per beam its reading and, in order,
 /// the grid cells the beam entered up to its end point (the last one holds
-/// the end point; -1 where that lies outside the grid). Dropped beams have no
-/// cells. The local map reads the cells; it never retraces the rays.
+/// the end point, or the edge where that lies outside the grid). Dropped
+/// beams have no cells. The local map reads the cells; it never retraces the
+/// rays, and needs no division to find a cell's tile.
 struct Scan {
   std::vector<double> range_m;      // (beams) distance to the end point
   std::vector<std::uint8_t> hit;    // (beams) BeamHit
-  std::vector<std::int32_t> cells;  // (cells of every beam) in beam order
+  std::vector<ScanCell> cells;      // (cells of every beam) in beam order
   std::vector<std::int32_t> end;    // (beams) one past each beam's last cell in `cells`
 
   void reset(int beams) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include "engine/grid.h"
 
@@ -33,7 +34,14 @@ inline void traverse_ray(const GridGeometry& g, double ox, double oy, double dx,
   double t = 0.0;
   for (;;) {
     const bool in = g.inside(ix, iy);
-    if (!visit(in ? g.index(ix, iy) : std::int32_t{-1}, t) || !in) return;
+    const std::int32_t cell = in ? g.index(ix, iy) : std::int32_t{-1};
+    bool go;
+    if constexpr (std::is_invocable_v<Visit&, std::int32_t, double, int, int>) {
+      go = visit(cell, t, ix, iy);
+    } else {
+      go = visit(cell, t);
+    }
+    if (!go || !in) return;
     if (t_max_x <= t_max_y) {
       t = t_max_x;
       ix += step_x;

@@ -252,6 +252,11 @@ void validate_scenario(const Spec& s) {
     fail(s.where("world_size_m"), "world_size_m",
          "grid of " + format_bound(cells) + " cells is too large: raise resolution_m or shrink the world");
   }
+  if (std::max(s.world_width_m, s.world_height_m) / s.resolution_m > 65534.0) {
+    fail(s.where("world_size_m"), "world_size_m",
+         "at most 65534 cells a side (" + format_bound(65534 * s.resolution_m) +
+             " m at this resolution): raise resolution_m or shrink the world");
+  }
   if (s.world_width_m < 10 * s.resolution_m || s.world_height_m < 10 * s.resolution_m) {
     fail(s.where("world_size_m"), "world_size_m", "world must be at least 10 cells on each side");
   }

@@ -63,9 +63,10 @@ namespace {
 
 // the cells a ray enters for 0 <= t <= d, ignoring walls (noisy readings)
 void trace_cells(const GridGeometry& g, double ox, double oy, double dx, double dy, double d,
-                 std::vector<std::int32_t>& cells) {
-  traverse_ray(g, ox, oy, dx, dy, d, [&](std::int32_t cell, double) {
-    cells.push_back(cell);
+                 std::vector<ScanCell>& cells) {
+  traverse_ray(g, ox, oy, dx, dy, d, [&](std::int32_t cell, double, int ix, int iy) {
+    cells.push_back(cell < 0 ? ScanCell{}
+                             : ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)});
     return true;
   });
 }
@@ -123,8 +124,12 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
     const std::size_t first = out.cells.size();
     double d = limit;
     bool wall_hit = false;
-    traverse_ray(g, pose.x, pose.y, dx, dy, limit, [&](std::int32_t cell, double t) {
-      out.cells.push_back(cell);
+    traverse_ray(g, pose.x, pose.y, dx, dy, limit, [&](std::int32_t cell, double t, int ix, int iy) {
+      if (cell < 0) {
+        out.cells.push_back(ScanCell{});
+      } else {
+        out.cells.push_back(ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)});
+      }
       if (cell < 0 || wall[cell] != 0) {
         d = t;
         wall_hit = true;

@@ -11,6 +11,10 @@ namespace {
 
 const GridGeometry kGeo{100, 60, 0.02};
 
+ScanCell cell_at(int ix, int iy) {
+  return {static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)};
+}
+
 // a one-beam scan straight along +x from (0.51, 0.61), its cells traced as
 // the range sensor traces them
 Scan one_beam(double range, std::uint8_t hit) {
@@ -19,8 +23,8 @@ Scan one_beam(double range, std::uint8_t hit) {
   s.range_m[0] = range;
   s.hit[0] = hit;
   if (hit != kHitDropped) {
-    traverse_ray(kGeo, 0.51, 0.61, 1.0, 0.0, range, [&](std::int32_t c, double) {
-      s.cells.push_back(c);
+    traverse_ray(kGeo, 0.51, 0.61, 1.0, 0.0, range, [&](std::int32_t c, double, int ix, int iy) {
+      s.cells.push_back(c < 0 ? ScanCell{} : cell_at(ix, iy));
       return true;
     });
   }
@@ -106,10 +110,10 @@ TEST_CASE("beams apply in index order: a later beam frees a WALL an earlier one 
   Scan s;
   s.reset(2);
   const std::int32_t row = kGeo.index(0, 30);
-  for (int ix = 25; ix <= 60; ++ix) s.cells.push_back(row + ix);
+  for (int ix = 25; ix <= 60; ++ix) s.cells.push_back(cell_at(ix, 30));
   s.end[0] = static_cast<std::int32_t>(s.cells.size());
   s.hit[0] = kHitWall;
-  for (int ix = 25; ix <= 80; ++ix) s.cells.push_back(row + ix);
+  for (int ix = 25; ix <= 80; ++ix) s.cells.push_back(cell_at(ix, 30));
   s.end[1] = static_cast<std::int32_t>(s.cells.size());
   s.hit[1] = kHitNone;
   LocalMap m(kGeo);
@@ -120,10 +124,10 @@ TEST_CASE("beams apply in index order: a later beam frees a WALL an earlier one 
   // the other way round the WALL stands
   Scan r;
   r.reset(2);
-  for (int ix = 25; ix <= 80; ++ix) r.cells.push_back(row + ix);
+  for (int ix = 25; ix <= 80; ++ix) r.cells.push_back(cell_at(ix, 30));
   r.end[0] = static_cast<std::int32_t>(r.cells.size());
   r.hit[0] = kHitNone;
-  for (int ix = 25; ix <= 60; ++ix) r.cells.push_back(row + ix);
+  for (int ix = 25; ix <= 60; ++ix) r.cells.push_back(cell_at(ix, 30));
   r.end[1] = static_cast<std::int32_t>(r.cells.size());
   r.hit[1] = kHitWall;
   LocalMap n(kGeo);

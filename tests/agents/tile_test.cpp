@@ -79,7 +79,7 @@ TEST_CASE("a tile's counts, frontier sums and frontier rows always match its cel
     scan.reset(8);
     for (int k = 0; k < 8; ++k) {
       const int x = static_cast<int>(rng() % 190), y = static_cast<int>(rng() % 120);
-      for (int c = 0; c < 1 + static_cast<int>(rng() % 9); ++c) scan.cells.push_back(geo.index(x + c, y));
+      for (int c = 0; c < 1 + static_cast<int>(rng() % 9); ++c) scan.cells.push_back({static_cast<std::uint16_t>(x + c), static_cast<std::uint16_t>(y)});
       scan.hit[k] = rng() % 3 == 0 ? kHitWall : kHitNone;
       scan.end[k] = static_cast<std::int32_t>(scan.cells.size());
     }

@@ -30,7 +30,7 @@ TEST_CASE("delta sharing equals the dense full-map join on random histories", "[
         for (int k = 0; k < len; ++k) {
           const int x = std::clamp(cx + static_cast<int>(rng() % 9) - 4, 0, geo.width - 1);
           const int y = std::clamp(cy + static_cast<int>(rng() % 9) - 4, 0, geo.height - 1);
-          scan.cells.push_back(geo.index(x, y));
+          scan.cells.push_back({static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y)});
         }
         scan.hit[b] = rng() % 2 ? kHitWall : kHitNone;
         scan.end[b] = static_cast<std::int32_t>(scan.cells.size());
@@ -39,10 +39,11 @@ TEST_CASE("delta sharing equals the dense full-map join on random histories", "[
       for (int b = 0; b < 6; ++b) {
         const int first = scan.begin_of(b), last = scan.end[b] - 1;
         for (int c = first; c < last; ++c) {
-          drops += dense[i][scan.cells[c]] == kWall;
-          dense[i][scan.cells[c]] = kFree;
+          const std::int32_t cell = geo.index(scan.cells[c].ix, scan.cells[c].iy);
+          drops += dense[i][cell] == kWall;
+          dense[i][cell] = kFree;
         }
-        std::uint8_t& e = dense[i][scan.cells[last]];
+        std::uint8_t& e = dense[i][geo.index(scan.cells[last].ix, scan.cells[last].iy)];
         if (scan.hit[b] == kHitWall) e = kWall;
         else if (e == kUnknown) e = kFrontier;
       }

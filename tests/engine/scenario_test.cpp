@@ -82,6 +82,8 @@ TEST_CASE("values of the wrong type or out of range are refused", "[scenario][ba
   CHECK_THAT(error_of("[stop]\nwhen_settled = 1\n").what(), Catch::Contains("true or false"));
   CHECK_THAT(error_of("time_limit_s = -5\n").what(), Catch::Contains("time_limit_s"));
   CHECK_THAT(error_of("world_size_m = [1, 2, 3]\n").what(), Catch::Contains("[width, height]"));
+  CHECK_THAT(error_of("world_size_m = [2000, 10]\n").what(), Catch::Contains("at most 65534 cells a side"));
+  CHECK(error_of("world_size_m = [2000, 10]\n").key() == "world_size_m");
 }
 
 TEST_CASE("impossible combinations are refused", "[scenario][bad-input]") {
