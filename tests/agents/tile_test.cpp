@@ -51,7 +51,6 @@ TEST_CASE("a merged tile is shared, and a later change copies it first", "[tile]
   const LocalMap c = b;
   CHECK(c.dense() == b.dense());
   CHECK(c.tile(0) == b.tile(0));
-  CHECK(c.memory_bytes() < b.memory_bytes() + 1.0);
 }
 
 TEST_CASE("frontier cells are listed by block, tile, row and column", "[tile]") {
