@@ -85,23 +85,29 @@ void hash_maps(const std::vector<LocalMap>& maps, XXH3_state_t* h) {
   }
 }
 
-// The swarm's map: the join of all maps (each distinct tile joined once).
+// The swarm's map: the join of all maps. Each distinct tile object is
+// joined once, a row at a time, into one accumulator a tile; the cells are
+// decoded once at the end.
 std::vector<std::uint8_t> joined_map(const std::vector<LocalMap>& maps) {
   const GridGeometry& g = maps[0].geometry();
-  std::vector<std::uint8_t> out(static_cast<std::size_t>(g.cell_count()), kUnknown);
   const int tiles_x = (g.width + Tile::kSize - 1) >> Tile::kShift;
+  const int tiles_y = (g.height + Tile::kSize - 1) >> Tile::kShift;
+  std::vector<std::uint64_t> rows(static_cast<std::size_t>(tiles_x) * tiles_y * Tile::kSize, 0);
   std::unordered_set<const Tile*> done;
   for (const LocalMap& m : maps) {
     m.for_each_tile([&](int t, const Tile& tile) {
-      if (!done.insert(&tile).second) return;
-      const int x0 = (t % tiles_x) << Tile::kShift, y0 = (t / tiles_x) << Tile::kShift;
-      for (int iy = y0; iy < std::min(y0 + Tile::kSize, g.height); ++iy) {
-        for (int ix = x0; ix < std::min(x0 + Tile::kSize, g.width); ++ix) {
-          std::uint8_t& c = out[g.index(ix, iy)];
-          c = std::max(c, tile.get(ix - x0, iy - y0));
-        }
-      }
+      if (maps.size() > 1 && !done.insert(&tile).second) return;
+      std::uint64_t* acc = &rows[static_cast<std::size_t>(t) * Tile::kSize];
+      for (int r = 0; r < Tile::kSize; ++r) acc[r] = join_rows(acc[r], tile.rows[r]);
     });
+  }
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(g.cell_count()), kUnknown);
+  for (int iy = 0; iy < g.height; ++iy) {
+    for (int ix = 0; ix < g.width; ++ix) {
+      const std::size_t t = static_cast<std::size_t>(iy >> Tile::kShift) * tiles_x + (ix >> Tile::kShift);
+      const std::uint64_t row = rows[t * Tile::kSize + (iy & (Tile::kSize - 1))];
+      out[g.index(ix, iy)] = static_cast<std::uint8_t>((row >> (2 * (ix & (Tile::kSize - 1)))) & 3u);
+    }
   }
   return out;
 }
