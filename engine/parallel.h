@@ -6,9 +6,12 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
+#include <atomic>
 #include <thread>
+#include <vector>
 
 namespace swarmex {
 
@@ -23,6 +26,34 @@ void for_each_index(int n, int grain, F&& f) {
   tbb::parallel_for(tbb::blocked_range<int>(0, n, grain), [&](const tbb::blocked_range<int>& r) {
     for (int i = r.begin(); i != r.end(); ++i) f(i);
   });
+}
+
+/// Runs produce(i) for every i in [0, n) on all threads and consume(i) on the
+/// calling thread in index order, each as soon as produce(i) has finished
+/// (the caller produces too while it waits). The same as producing all and
+/// then consuming all in order, with the two overlapped: for a serial step
+/// that must take results in a fixed order.
+template <class P, class C>
+void produce_consume_in_order(int n, P&& produce, C&& consume) {
+  std::atomic<int> next{0};
+  std::vector<std::atomic<bool>> ready(static_cast<std::size_t>(n));
+  auto take_one = [&] {
+    const int k = next.fetch_add(1, std::memory_order_relaxed);
+    if (k >= n) return false;
+    produce(k);
+    ready[static_cast<std::size_t>(k)].store(true, std::memory_order_release);
+    return true;
+  };
+  tbb::task_group helpers;
+  const int others = std::min(n, tbb::this_task_arena::max_concurrency()) - 1;
+  for (int h = 0; h < others; ++h) helpers.run([&] { while (take_one()) {} });
+  for (int i = 0; i < n; ++i) {
+    while (!ready[static_cast<std::size_t>(i)].load(std::memory_order_acquire)) {
+      if (!take_one()) std::this_thread::yield();  // i is being produced elsewhere
+    }
+    consume(i);
+  }
+  helpers.wait();
 }
 
 /// Worker threads for `requested` (0: one per core).

@@ -232,25 +232,34 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     const int nd = static_cast<int>(s.due.size());
     lap(kDue);
 
-    // sense: raycast against the ground truth and the other robots
+    // sense: raycast against the ground truth and the other robots; map:
+    // each robot integrates its scan into its map. With the global map all
+    // scans go into the one map in id order, so that step is serial: it
+    // takes each scan as soon as it is sensed, while the other threads sense
+    // the next ones (its time is reported as the map phase's)
     const sensors::RobotBodies bodies{s.x.data(), s.y.data(), &s.index, spec.robot_radius_m};
-    for_each_index(nd, grain, [&](int d) {
+    auto sense = [&](int d) {
       const int i = s.due[d];
       const RandomStream noise(seed, i, Purpose::range_noise);
       const RandomStream drop(seed, i, Purpose::beam_dropout);
       sensors::scan(world.sensor, world.grid, bodies, i, {s.x[i], s.y[i], s.theta[i]}, noise,
                     drop, static_cast<std::uint64_t>(k), s.scans[i], s.neighbours[i]);
-    });
-    lap(kSense);
-
-    // map: each robot integrates its scan into its map (global: all into
-    // the one map, in id order)
+    };
     if (sharing == SharingMode::global) {
-      for (int i : s.due) {
+      double map_s = 0;
+      produce_consume_in_order(nd, sense, [&](int d) {
+        const auto t0 = Clock::now();
+        const int i = s.due[d];
         s.changes[i].clear();
         s.maps[0].integrate(s.scans[i], &s.changes[i]);
-      }
+        map_s += std::chrono::duration<double>(Clock::now() - t0).count();
+      });
+      lap(kSense);
+      prof.seconds[kSense] -= map_s;
+      prof.seconds[kMap] += map_s;
     } else {
+      for_each_index(nd, grain, sense);
+      lap(kSense);
       for_each_index(nd, grain, [&](int d) {
         const int i = s.due[d];
         s.changes[i].clear();
