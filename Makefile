@@ -30,6 +30,7 @@ bench: build
 	./$(BUILD)/bench/study_throughput
 	./$(BUILD)/bench/micro
 	./$(BUILD)/bench/scaling --seconds 30 --rows 100,1000
+	./$(BUILD)/bench/frontier_far
 
 clean:
 	rm -rf $(BUILD)

@@ -22,8 +22,6 @@ LocalMap::LocalMap(const LocalMap& other)
       blocks_x_(other.blocks_x_),
       blocks_(other.blocks_.size()),
       block_list_(other.block_list_),
-      frontier_count_(other.frontier_count_),
-      known_tiles_(other.known_tiles_),
       version_(other.version_),
       change_log_(other.change_log_),
       change_log_from_(other.change_log_from_),
@@ -46,7 +44,7 @@ LocalMap::Block& LocalMap::block(int b) {
   return *blocks_[b];
 }
 
-void LocalMap::note_tile(int b, int slot, int known_before, int frontiers_before) {
+void LocalMap::note_tile(int b, int slot) {
   Block& blk = *blocks_[b];
   const Tile& t = *blk.tiles[slot].get();
   if (blk.version[slot] != version_) {
@@ -65,8 +63,6 @@ void LocalMap::note_tile(int b, int slot, int known_before, int frontiers_before
   }
   blk.version[slot] = version_;
   blk.max_version = version_;
-  if (known_before == 0 && t.known > 0) ++known_tiles_;
-  frontier_count_ += t.frontiers - frontiers_before;
   const std::uint64_t bit = std::uint64_t{1} << (slot & 63);
   if (t.frontiers > 0) blk.frontier_mask[slot >> 6] |= bit;
   else blk.frontier_mask[slot >> 6] &= ~bit;
@@ -133,12 +129,10 @@ class LocalMap::Writer {
   void make_writable() {
     if (ref_ == nullptr) ref_ = &m_.block(b_).tiles[slot_];
     if (!*ref_) *ref_ = TileRef::make();
-    known_before_ = (*ref_)->known;
-    frontiers_before_ = (*ref_)->frontiers;
     tile_ = &ref_->writable();
   }
   void flush() {
-    if (tile_ != nullptr) m_.note_tile(b_, slot_, known_before_, frontiers_before_);
+    if (tile_ != nullptr) m_.note_tile(b_, slot_);
     tile_ = nullptr;
   }
 
@@ -147,7 +141,6 @@ class LocalMap::Writer {
   int tx_ = -1, ty_ = -1, b_ = 0, slot_ = 0;
   TileRef* ref_ = nullptr;  // the focused tile's slot, null while its block is not allocated
   Tile* tile_ = nullptr;    // the focused tile once written in this visit
-  int known_before_ = 0, frontiers_before_ = 0;
 };
 
 std::uint8_t LocalMap::at(std::int32_t cell) const {
@@ -177,17 +170,12 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
     const int first = scan.begin_of(k);
     const int last = scan.end[k] - 1;
     if (last < first) continue;  // dropped
-    int ix = 0, iy = 0;
-    auto locate = [&](ScanCell cell) {
-      ix = cell.ix;
-      iy = cell.iy;
-    };
     // most cells are FREE already: look at the tile's rows directly and go
     // through the writer only for a cell that changes
     int ctx = -1, cty = -1;
     const std::uint64_t* rows = nullptr;
     for (int c = first; c < last; ++c) {
-      locate(scan.cells[c]);
+      const int ix = scan.cells[c].ix, iy = scan.cells[c].iy;
       const int tx = ix >> Tile::kShift, ty = iy >> Tile::kShift;
       if (tx != ctx || ty != cty) {
         ctx = tx;
@@ -203,7 +191,7 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
     }
     const ScanCell end_cell = scan.cells[last];
     if (end_cell.outside()) continue;  // the edge of the world
-    locate(end_cell);
+    const int ix = end_cell.ix, iy = end_cell.iy;
     if (scan.hit[k] == kHitWall) {
       w.set(ix, iy, kWall);
     } else if (scan.hit[k] == kHitNone && w.get(ix, iy) == kUnknown) {
@@ -234,8 +222,6 @@ void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellC
       assert(!old || join_rows(old->rows[row], u.ref->rows[row]) == u.ref->rows[row]);
     }
 #endif
-    const int known_before = old ? old->known : 0;
-    const int frontiers_before = old ? old->frontiers : 0;
     if (changes != nullptr) {
       const int x0 = (u.tile % tiles_x_) << Tile::kShift, y0 = (u.tile / tiles_x_) << Tile::kShift;
       for (int row = 0; row < Tile::kSize; ++row) {
@@ -248,7 +234,7 @@ void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellC
       }
     }
     old = std::move(u.ref);
-    note_tile(b, s, known_before, frontiers_before);
+    note_tile(b, s);
   }
 }
 

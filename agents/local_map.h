@@ -93,7 +93,11 @@ class LocalMap {
     return b == nullptr ? nullptr : b->tiles[slot_of(index)].get();
   }
   /// Tiles holding at least one known (not UNKNOWN) cell.
-  [[nodiscard]] int known_tiles() const { return known_tiles_; }
+  [[nodiscard]] int known_tiles() const {
+    int n = 0;
+    for_each_tile([&](int, const Tile&) { ++n; });  // a tile is made when a cell in it becomes known
+    return n;
+  }
   /// Calls f(tile index, tile) for every tile held, in a fixed order.
   template <class F>
   void for_each_tile(F&& f) const {
@@ -112,7 +116,11 @@ class LocalMap {
     for_each_frontier_near_far(0.0, 0.0, std::numeric_limits<double>::infinity(), f,
                                [](double, double, int) {});
   }
-  [[nodiscard]] std::int64_t frontier_count() const { return frontier_count_; }
+  [[nodiscard]] std::int64_t frontier_count() const {
+    std::int64_t n = 0;
+    for_each_tile([&](int, const Tile& t) { n += t.frontiers; });
+    return n;
+  }
 
   /// As for_each_frontier, except that a tile whose nearest point lies
   /// farther than `far_m` from (x, y) comes as one call far(cx, cy, n): its
@@ -234,8 +242,9 @@ class LocalMap {
     const Tile* t = b == nullptr ? nullptr : b->tiles[slot_of_xy(tx, ty)].get();
     return t == nullptr ? nullptr : t->rows.data();
   }
-  // bookkeeping after tile `slot` of block `b` went from `before` counts to its current ones
-  void note_tile(int b, int slot, int known_before, int frontiers_before);
+  // bookkeeping after tile `slot` of block `b` changed: version stamps, the
+  // change log, the block's frontier mask
+  void note_tile(int b, int slot);
   void note_drop(int tile);
 
   GridGeometry geometry_;
@@ -244,8 +253,6 @@ class LocalMap {
   int blocks_x_ = 0;
   std::vector<std::unique_ptr<Block>> blocks_;  // (blocks) null until first used
   std::vector<int> block_list_;                 // allocated blocks, ascending
-  std::int64_t frontier_count_ = 0;
-  int known_tiles_ = 0;
   std::uint32_t version_ = 0;
   // recent tile changes, ascending version, as (block << 8 | slot): every
   // change from version change_log_from_ on

@@ -44,44 +44,36 @@ int main(int argc, char** argv) {
               seconds, static_cast<long long>(map.frontier_count()));
   std::printf("%8s %12s %12s %12s %12s %10s\n", "far_m", "median_rel", "p99_rel", "max_angle", "us_per_call",
               "speed-up");
+  auto force_at = [&](const Pose& pose, const agents::ForceParams& p) {
+    agents::ControlInput in;
+    in.pose = pose;
+    in.map = &map;
+    return agents::frontier_force(in, p);
+  };
   double exact_us = 0;
   for (double far : {0.0, 2.0, 4.0, 8.0, 16.0}) {
     agents::ForceParams p = w.forces;
-    agents::ForceParams exact = w.forces;
     p.frontier_far_m = far;
-    exact.frontier_far_m = 0;
+    // the error at every robot's pose against the exact sum
     std::vector<double> rel;
     double max_angle = 0;
-    const auto t0 = std::chrono::steady_clock::now();
     for (const Pose& pose : r.final_poses) {
-      agents::ControlInput in;
-      in.pose = pose;
-      in.map = &map;
-      const Eigen::Vector2d fa = agents::frontier_force(in, p);
-      const Eigen::Vector2d fe = agents::frontier_force(in, exact);
+      const Eigen::Vector2d fa = force_at(pose, p), fe = force_at(pose, w.forces);
       if (fe.norm() == 0) continue;
       rel.push_back((fa - fe).norm() / fe.norm());
       max_angle = std::max(max_angle, std::acos(std::clamp(fa.dot(fe) / (fa.norm() * fe.norm()), -1.0, 1.0)));
     }
+    std::sort(rel.begin(), rel.end());
+    // the time of the approximate force alone
+    volatile double sink = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (const Pose& pose : r.final_poses) sink = sink + force_at(pose, p).x();
     const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() /
                       static_cast<double>(r.final_poses.size());
-    std::sort(rel.begin(), rel.end());
-    // time the approximate force alone
-    const auto t1 = std::chrono::steady_clock::now();
-    double sink = 0;
-    for (const Pose& pose : r.final_poses) {
-      agents::ControlInput in;
-      in.pose = pose;
-      in.map = &map;
-      sink += agents::frontier_force(in, p).x();
-    }
-    const double alone = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t1).count() /
-                         static_cast<double>(r.final_poses.size());
-    if (far == 0.0) exact_us = alone;
-    (void)us;
-    std::printf("%8.1f %12.2e %12.2e %11.3f° %12.2f %9.1fx%s\n", far, rel[rel.size() / 2],
-                rel[std::min(rel.size() - 1, rel.size() * 99 / 100)], max_angle * 180 / std::numbers::pi, alone,
-                exact_us / alone, sink == 12345.678 ? " " : "");
+    if (far == 0.0) exact_us = us;
+    std::printf("%8.1f %12.2e %12.2e %11.3f° %12.2f %9.1fx\n", far, rel[rel.size() / 2],
+                rel[std::min(rel.size() - 1, rel.size() * 99 / 100)], max_angle * 180 / std::numbers::pi, us,
+                exact_us / us);
   }
   return 0;
 }

@@ -5,6 +5,7 @@
 
 namespace swarmex::comms {
 
+thread_local std::vector<RangeSharing::Offer> RangeSharing::offers_;
 thread_local std::vector<const Tile*> RangeSharing::seen_;
 thread_local std::vector<int> RangeSharing::dropped_;
 thread_local std::vector<std::int32_t> RangeSharing::group_of_;
@@ -20,7 +21,7 @@ std::size_t slot_hash(std::uint64_t key, std::size_t slots) {
 void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const int* neighbours,
                            int count, std::vector<TileUpdate>& out, ShareStats& stats) {
   auto& seen = last_seen_[self];
-  auto& offers = offers_[self];
+  auto& offers = offers_;
   std::vector<int>& dropped = dropped_;
   const LocalMap& mine = maps[self];
   offers.clear();

@@ -34,7 +34,7 @@ constexpr std::int64_t kTileBytes = Tile::kCells / 4 + 4;
 class RangeSharing {
  public:
   explicit RangeSharing(int robots)
-      : last_seen_(static_cast<std::size_t>(robots)), offers_(static_cast<std::size_t>(robots)) {}
+      : last_seen_(static_cast<std::size_t>(robots)) {}
 
   /// For receiver `self`, appends to `out` the new content of every tile
   /// where its neighbours (ids ascending) know more than it does, and
@@ -57,9 +57,8 @@ class RangeSharing {
   };
   // per receiver: its contacts, by sender id
   std::vector<std::vector<Contact>> last_seen_;
-  // per receiver: scratch for the tiles offered in one collect
-  std::vector<std::vector<Offer>> offers_;
   // scratch of one collect (thread-local: receivers collect in parallel)
+  static thread_local std::vector<Offer> offers_;
   static thread_local std::vector<const Tile*> seen_;
   static thread_local std::vector<int> dropped_;
   struct Group {

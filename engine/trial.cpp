@@ -443,7 +443,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   for (const LocalMap& m : s.maps) map_bytes += m.memory_bytes();
   for (int i = 0; i < n; ++i) {
     const Scan& sc = s.scans[i];
-    scan_bytes += static_cast<double>(sc.cells.capacity() * 4 + sc.end.capacity() * 4 +
+    scan_bytes += static_cast<double>(sc.cells.capacity() * sizeof(ScanCell) + sc.end.capacity() * 4 +
                                       sc.range_m.capacity() * 8 + sc.hit.capacity());
     buffer_bytes += static_cast<double>(s.shared[i].capacity() * sizeof(TileUpdate) +
                                         s.changes[i].capacity() * sizeof(CellChange) +

@@ -32,6 +32,19 @@ Scan one_beam(double range, std::uint8_t hit) {
   return s;
 }
 
+// beams along row 30 from cell 25, each to its (last cell, hit)
+Scan row_beams(std::initializer_list<std::pair<int, std::uint8_t>> beams) {
+  Scan s;
+  s.reset(static_cast<int>(beams.size()));
+  int k = 0;
+  for (const auto& [last, hit] : beams) {
+    for (int ix = 25; ix <= last; ++ix) s.cells.push_back(cell_at(ix, 30));
+    s.end[k] = static_cast<std::int32_t>(s.cells.size());
+    s.hit[k++] = hit;
+  }
+  return s;
+}
+
 struct OneBeam {
   void scan(LocalMap& map, double range, std::uint8_t hit) const {
     map.integrate(one_beam(range, hit), nullptr);
@@ -107,29 +120,15 @@ TEST_CASE("frontier marks only where the end cell was UNKNOWN", "[local_map]") {
 TEST_CASE("beams apply in index order: a later beam frees a WALL an earlier one marked",
           "[local_map]") {
   // beam 0 stops short at cell 60 (a noisy reading); beam 1 passes through it
-  Scan s;
-  s.reset(2);
   const std::int32_t row = kGeo.index(0, 30);
-  for (int ix = 25; ix <= 60; ++ix) s.cells.push_back(cell_at(ix, 30));
-  s.end[0] = static_cast<std::int32_t>(s.cells.size());
-  s.hit[0] = kHitWall;
-  for (int ix = 25; ix <= 80; ++ix) s.cells.push_back(cell_at(ix, 30));
-  s.end[1] = static_cast<std::int32_t>(s.cells.size());
-  s.hit[1] = kHitNone;
+  const Scan s = row_beams({{60, kHitWall}, {80, kHitNone}});
   LocalMap m(kGeo);
   std::vector<CellChange> ch;
   m.integrate(s, &ch);
   CHECK(m.at(row + 60) == kFree);
   CHECK(m.at(row + 80) == kFrontier);
   // the other way round the WALL stands
-  Scan r;
-  r.reset(2);
-  for (int ix = 25; ix <= 80; ++ix) r.cells.push_back(cell_at(ix, 30));
-  r.end[0] = static_cast<std::int32_t>(r.cells.size());
-  r.hit[0] = kHitNone;
-  for (int ix = 25; ix <= 60; ++ix) r.cells.push_back(cell_at(ix, 30));
-  r.end[1] = static_cast<std::int32_t>(r.cells.size());
-  r.hit[1] = kHitWall;
+  const Scan r = row_beams({{80, kHitNone}, {60, kHitWall}});
   LocalMap n(kGeo);
   n.integrate(r, nullptr);
   CHECK(n.at(row + 60) == kWall);

@@ -1,6 +1,7 @@
 #include "agents/tile.h"
 
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <random>
 
 #include "agents/local_map.h"
@@ -100,6 +101,8 @@ TEST_CASE("a tile's counts, frontier sums and frontier rows always match its cel
       frontiers += t.frontiers;
       ++tiles;
     });
+    const std::vector<std::uint8_t> cells = m->dense();
+    CHECK(frontiers == std::count(cells.begin(), cells.end(), kFrontier));
     CHECK(m->frontier_count() == frontiers);
   }
   CHECK(tiles > 10);
