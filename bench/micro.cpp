@@ -23,17 +23,35 @@ const World& caves() {
   return w;
 }
 
-// one 35-beam scan of the caves map from a free spot; items = cells entered
+// 256 poses on free cells of the caves map: scans from many places and
+// headings, so the branch predictor cannot learn one scan's pattern
+const std::vector<Pose>& poses() {
+  static const std::vector<Pose> p = [] {
+    const World& w = caves();
+    std::mt19937 rng(7);
+    std::vector<Pose> out;
+    while (out.size() < 256) {
+      const auto cell = static_cast<std::int32_t>(rng() % w.reachable.size());
+      if (w.reachable[cell] == 0) continue;
+      const GridGeometry& g = w.grid.geometry();
+      out.push_back({g.center_x(cell % g.width), g.center_y(cell / g.width),
+                     std::uniform_real_distribution<double>(-std::numbers::pi, std::numbers::pi)(rng)});
+    }
+    return out;
+  }();
+  return p;
+}
+
+// one 35-beam scan; items = cells entered
 void BM_Scan(benchmark::State& state) {
   const World& w = caves();
   Scan scan;
   std::vector<int> scratch;
   const RandomStream r(1, 0, Purpose::range_noise);
-  double theta = 0;
+  std::size_t k = 0;
   std::int64_t cells = 0;
   for (auto _ : state) {
-    theta += 0.1;
-    sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, {1.0, 1.0, theta}, r, r, 0, scan, scratch);
+    sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, poses()[k++ % poses().size()], r, r, 0, scan, scratch);
     cells += static_cast<std::int64_t>(scan.cells.size());
     benchmark::DoNotOptimize(scan.cells.data());
   }
@@ -44,16 +62,46 @@ BENCHMARK(BM_Scan);
 // integrating one scan into a local map that already knows the area
 void BM_Integrate(benchmark::State& state) {
   const World& w = caves();
-  Scan scan;
+  std::vector<Scan> scans(poses().size());
   std::vector<int> scratch;
   const RandomStream r(1, 0, Purpose::range_noise);
-  sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, {1.0, 1.0, 0.3}, r, r, 0, scan, scratch);
   LocalMap map(w.grid.geometry());
-  map.integrate(scan, nullptr);
-  for (auto _ : state) map.integrate(scan, nullptr);
-  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(scan.cells.size()));
+  std::int64_t cells = 0;
+  for (std::size_t k = 0; k < scans.size(); ++k) {
+    sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, poses()[k], r, r, 0, scans[k], scratch);
+    map.integrate(scans[k], nullptr);
+    cells += static_cast<std::int64_t>(scans[k].cells.size());
+  }
+  std::size_t k = 0;
+  for (auto _ : state) map.integrate(scans[k++ % scans.size()], nullptr);
+  state.SetItemsProcessed(state.iterations() * cells / static_cast<std::int64_t>(scans.size()));
+  state.counters["cells"] = static_cast<double>(cells) / static_cast<double>(scans.size());
 }
 BENCHMARK(BM_Integrate);
+
+// integrating one scan into an empty local map (every cell the beams enter
+// changes, and each change is recorded), as while a robot explores
+void BM_IntegrateNew(benchmark::State& state) {
+  const World& w = caves();
+  std::vector<Scan> scans(poses().size());
+  std::vector<int> scratch;
+  const RandomStream r(1, 0, Purpose::range_noise);
+  std::int64_t cells = 0;
+  for (std::size_t k = 0; k < scans.size(); ++k) {
+    sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, poses()[k], r, r, 0, scans[k], scratch);
+    cells += static_cast<std::int64_t>(scans[k].cells.size());
+  }
+  std::vector<CellChange> changes;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    LocalMap map(w.grid.geometry());
+    changes.clear();
+    map.integrate(scans[k++ % scans.size()], &changes);
+    benchmark::DoNotOptimize(changes.data());
+  }
+  state.SetItemsProcessed(state.iterations() * cells / static_cast<std::int64_t>(scans.size()));
+}
+BENCHMARK(BM_IntegrateNew);
 
 // the join of one 32 x 32 tile from a map that knows more (a receiver that
 // knows part of it, so the join makes a new tile)
