@@ -3,6 +3,8 @@
 #include <xxhash.h>
 
 #include <algorithm>
+#include <array>
+#include <functional>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -218,6 +220,35 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     prof.seconds[phase] += std::chrono::duration<double>(t1 - t0).count();
     t0 = t1;
   };
+  // Phases that only touch the robot's own state run fused, one task a
+  // robot, so a tick needs fewer parallel loops and a scan is still in
+  // cache when its map takes it. Each task times its parts, and the loop's
+  // wall time is split between the phases in that proportion.
+  std::vector<std::array<double, kPhaseCount>> part_s;
+  auto fused = [&](std::initializer_list<std::pair<int, std::function<void(int)>>> parts, int nd) {
+    part_s.assign(static_cast<std::size_t>(nd), {});
+    for_each_index(nd, grain, [&](int d) {
+      auto t0 = Clock::now();
+      for (const auto& [phase, f] : parts) {
+        f(d);
+        const auto t1 = Clock::now();
+        part_s[d][phase] += std::chrono::duration<double>(t1 - t0).count();
+        t0 = t1;
+      }
+    });
+    const auto t_before = prof.seconds;
+    lap(parts.begin()->first);
+    const double wall = prof.seconds[parts.begin()->first] - t_before[parts.begin()->first];
+    std::array<double, kPhaseCount> sum{};
+    double total = 0;
+    for (const auto& one : part_s) {
+      for (int p = 0; p < kPhaseCount; ++p) sum[p] += one[p];
+    }
+    for (double v : sum) total += v;
+    if (total <= 0) return;
+    prof.seconds[parts.begin()->first] -= wall;
+    for (int p = 0; p < kPhaseCount; ++p) prof.seconds[p] += wall * sum[p] / total;
+  };
 
   std::int64_t k = 0;
   for (;; ++k) {
@@ -245,56 +276,13 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       sensors::scan(world.sensor, world.grid, bodies, i, {s.x[i], s.y[i], s.theta[i]}, noise,
                     drop, static_cast<std::uint64_t>(k), s.scans[i], s.neighbours[i]);
     };
-    if (sharing == SharingMode::global) {
-      double map_s = 0;
-      produce_consume_in_order(nd, sense, [&](int d) {
-        const auto t0 = Clock::now();
-        const int i = s.due[d];
-        s.changes[i].clear();
-        s.maps[0].integrate(s.scans[i], &s.changes[i]);
-        map_s += std::chrono::duration<double>(Clock::now() - t0).count();
-      });
-      lap(kSense);
-      prof.seconds[kSense] -= map_s;
-      prof.seconds[kMap] += map_s;
-    } else {
-      for_each_index(nd, grain, sense);
-      lap(kSense);
-      for_each_index(nd, grain, [&](int d) {
-        const int i = s.due[d];
-        s.changes[i].clear();
-        s.maps[i].integrate(s.scans[i], &s.changes[i]);
-      });
-    }
-    lap(kMap);
-
-    // share: receivers join what their neighbours knew at the phase's start
-    if (sharing == SharingMode::range) {
-      for_each_index(nd, grain, [&](int d) {
-        const int i = s.due[d];
-        s.shared[i].clear();
-        s.index.within(s.x[i], s.y[i], spec.sharing_range_m, i, s.x.data(), s.y.data(),
-                       s.neighbours[i]);
-        range_sharing.collect(i, s.maps, s.neighbours[i].data(),
-                              static_cast<int>(s.neighbours[i].size()), s.shared[i], s.share[i]);
-      });
-      for_each_index(nd, grain, [&](int d) {
-        const int i = s.due[d];
-        s.maps[i].install(s.shared[i].data(), s.shared[i].size(), &s.changes[i]);
-        s.shared[i].clear();
-        // a first contact can copy a whole map: do not keep that much buffer
-        if (s.shared[i].capacity() > kBufferKeep) std::vector<TileUpdate>().swap(s.shared[i]);
-      });
-    } else if (sharing == SharingMode::global) {
-      for (int i : s.due) {
-        s.share[i].messages += 1;
-        s.share[i].bytes += comms::global_upload_bytes(s.beams);
-      }
-    }
-    lap(kShare);
-
+    auto integrate = [&](int d) {
+      const int i = s.due[d];
+      s.changes[i].clear();
+      s.maps[i].integrate(s.scans[i], &s.changes[i]);
+    };
     // control: forces -> command, and the next jittered control time
-    for_each_index(nd, grain, [&](int d) {
+    auto control = [&](int d) {
       const int i = s.due[d];
       std::vector<int>& nb = s.neighbours[i];
       s.index.within(s.x[i], s.y[i], spec.robot_force_range_m, i, s.x.data(), s.y.data(), nb);
@@ -337,8 +325,54 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       const RandomStream cj(seed, i, Purpose::control_jitter);
       s.next_control[i] = k + period +
                           (jitter > 0 ? cj.integer(static_cast<std::uint64_t>(k), 0, -jitter, jitter) : 0);
-    });
-    lap(kControl);
+    };
+    if (sharing == SharingMode::global) {
+      double map_s = 0;
+      produce_consume_in_order(nd, sense, [&](int d) {
+        const auto t0 = Clock::now();
+        const int i = s.due[d];
+        s.changes[i].clear();
+        s.maps[0].integrate(s.scans[i], &s.changes[i]);
+        map_s += std::chrono::duration<double>(Clock::now() - t0).count();
+      });
+      lap(kSense);
+      prof.seconds[kSense] -= map_s;
+      prof.seconds[kMap] += map_s;
+    } else if (sharing == SharingMode::range) {
+      fused({{kSense, sense}, {kMap, integrate}}, nd);
+    } else {
+      fused({{kSense, sense}, {kMap, integrate}, {kControl, control}}, nd);
+    }
+
+    // share: receivers join what their neighbours knew at the phase's start
+    // (so every collect ends before the first install); then control
+    if (sharing == SharingMode::range) {
+      for_each_index(nd, grain, [&](int d) {
+        const int i = s.due[d];
+        s.shared[i].clear();
+        s.index.within(s.x[i], s.y[i], spec.sharing_range_m, i, s.x.data(), s.y.data(),
+                       s.neighbours[i]);
+        range_sharing.collect(i, s.maps, s.neighbours[i].data(),
+                              static_cast<int>(s.neighbours[i].size()), s.shared[i], s.share[i]);
+      });
+      lap(kShare);
+      auto install = [&](int d) {
+        const int i = s.due[d];
+        s.maps[i].install(s.shared[i].data(), s.shared[i].size(), &s.changes[i]);
+        s.shared[i].clear();
+        // a first contact can copy a whole map: do not keep that much buffer
+        if (s.shared[i].capacity() > kBufferKeep) std::vector<TileUpdate>().swap(s.shared[i]);
+      };
+      fused({{kShare, install}, {kControl, control}}, nd);
+    } else if (sharing == SharingMode::global) {
+      for (int i : s.due) {
+        s.share[i].messages += 1;
+        s.share[i].bytes += comms::global_upload_bytes(s.beams);
+      }
+      lap(kShare);
+      for_each_index(nd, grain, control);
+      lap(kControl);
+    }
 
     // observe: coverage from every map change, settling, trace, stop rules
     for (int i : s.due) {
