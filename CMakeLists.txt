@@ -38,7 +38,7 @@ add_library(swarmex_core STATIC
   engine/png_io.cpp
   scenarios/generators/map_generators.cpp)
 target_include_directories(swarmex_core PUBLIC ${CMAKE_SOURCE_DIR} ${RANDOM123_INCLUDE_DIR})
-target_link_libraries(swarmex_core PUBLIC tomlplusplus::tomlplusplus PkgConfig::SPNG Eigen3::Eigen)
+target_link_libraries(swarmex_core PUBLIC tomlplusplus::tomlplusplus PkgConfig::SPNG Eigen3::Eigen TBB::tbb)
 target_compile_definitions(swarmex_core PUBLIC SWARMEX_VERSION="${PROJECT_VERSION}")
 
 add_library(swarmex_sensors STATIC sensors/range_sensor.cpp)

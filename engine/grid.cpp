@@ -28,29 +28,12 @@ bool OccupancyGrid::disc_hits_wall(double x, double y, double radius_m) const {
 std::vector<std::uint8_t> reachable_free_cells(const OccupancyGrid& grid,
                                                const std::vector<std::int32_t>& seeds) {
   const GridGeometry& g = grid.geometry();
-  std::vector<std::uint8_t> reach(static_cast<std::size_t>(g.cell_count()), 0);
-  std::vector<std::int32_t> stack;
+  // 0 free, 1 wall, then 2 reached: a scanline fill from each seed
+  std::vector<std::uint8_t> reach = grid.cells();
   for (std::int32_t s : seeds) {
-    if (s >= 0 && s < g.cell_count() && !grid.is_wall_index(s) && !reach[s]) {
-      reach[s] = 1;
-      stack.push_back(s);
-    }
+    if (s >= 0 && s < g.cell_count()) flood_fill(reach, g, s, 0, 2, [](std::int32_t) {});
   }
-  while (!stack.empty()) {
-    const std::int32_t c = stack.back();
-    stack.pop_back();
-    const int ix = c % g.width;
-    const int iy = c / g.width;
-    const int nx[4] = {ix + 1, ix - 1, ix, ix};
-    const int ny[4] = {iy, iy, iy + 1, iy - 1};
-    for (int k = 0; k < 4; ++k) {
-      if (!g.inside(nx[k], ny[k])) continue;
-      const std::int32_t n = g.index(nx[k], ny[k]);
-      if (reach[n] || grid.is_wall_index(n)) continue;
-      reach[n] = 1;
-      stack.push_back(n);
-    }
-  }
+  for (std::uint8_t& c : reach) c = c == 2 ? 1 : 0;
   return reach;
 }
 

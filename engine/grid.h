@@ -62,6 +62,47 @@ class OccupancyGrid {
   std::vector<std::uint8_t> wall_;  // (height x width), 1 = wall
 };
 
+/// Rewrites the 4-connected region of cells equal to `from` that holds
+/// `seed` to `to` (a scanline fill: memory grows with the region's outline,
+/// not its area), calling visit(cell) on each; returns the cells filled.
+template <class Visit>
+std::int64_t flood_fill(std::vector<std::uint8_t>& v, const GridGeometry& g, std::int32_t seed,
+                        std::uint8_t from, std::uint8_t to, Visit&& visit) {
+  if (v[seed] != from) return 0;
+  const int w = g.width;
+  std::int64_t count = 0;
+  std::vector<std::int32_t> stack{seed};
+  while (!stack.empty()) {
+    const std::int32_t c = stack.back();
+    stack.pop_back();
+    if (v[c] != from) continue;
+    // widen the seed into the whole run of its row
+    const int y = c / w;
+    const std::int32_t row = y * w;
+    int xl = c - row;
+    int xr = xl;
+    while (xl > 0 && v[row + xl - 1] == from) --xl;
+    while (xr + 1 < w && v[row + xr + 1] == from) ++xr;
+    for (int x = xl; x <= xr; ++x) {
+      v[row + x] = to;
+      visit(row + x);
+    }
+    count += xr - xl + 1;
+    // queue one seed for each run touching it in the rows below and above
+    for (const int ny : {y - 1, y + 1}) {
+      if (ny < 0 || ny >= g.height) continue;
+      const std::int32_t nrow = ny * w;
+      bool in_run = false;
+      for (int x = xl; x <= xr; ++x) {
+        const bool open = v[nrow + x] == from;
+        if (open && !in_run) stack.push_back(nrow + x);
+        in_run = open;
+      }
+    }
+  }
+  return count;
+}
+
 /// Cells reachable from any seed cell through free cells, 4-connected.
 /// Returns one byte a cell: 1 reachable, 0 not.
 [[nodiscard]] std::vector<std::uint8_t> reachable_free_cells(

@@ -103,12 +103,18 @@ std::vector<std::uint8_t> joined_map(const std::vector<LocalMap>& maps) {
       for (int r = 0; r < Tile::kSize; ++r) acc[r] = join_rows(acc[r], tile.rows[r]);
     });
   }
+  // decode a tile row at a time; rows all UNKNOWN (most, in a big world)
+  // are left as they are
+  static_assert(kUnknown == 0);
   std::vector<std::uint8_t> out(static_cast<std::size_t>(g.cell_count()), kUnknown);
   for (int iy = 0; iy < g.height; ++iy) {
-    for (int ix = 0; ix < g.width; ++ix) {
-      const std::size_t t = static_cast<std::size_t>(iy >> Tile::kShift) * tiles_x + (ix >> Tile::kShift);
+    for (int tx = 0; tx < tiles_x; ++tx) {
+      const std::size_t t = static_cast<std::size_t>(iy >> Tile::kShift) * tiles_x + tx;
       const std::uint64_t row = rows[t * Tile::kSize + (iy & (Tile::kSize - 1))];
-      out[g.index(ix, iy)] = static_cast<std::uint8_t>((row >> (2 * (ix & (Tile::kSize - 1)))) & 3u);
+      if (row == 0) continue;
+      const int x0 = tx << Tile::kShift, x1 = std::min(x0 + Tile::kSize, g.width);
+      std::uint8_t* o = &out[static_cast<std::size_t>(g.index(x0, iy))];
+      for (int c = 0; c < x1 - x0; ++c) o[c] = static_cast<std::uint8_t>((row >> (2 * c)) & 3u);
     }
   }
   return out;
@@ -274,7 +280,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       const RandomStream noise(seed, i, Purpose::range_noise);
       const RandomStream drop(seed, i, Purpose::beam_dropout);
       sensors::scan(world.sensor, world.grid, bodies, i, {s.x[i], s.y[i], s.theta[i]}, noise,
-                    drop, static_cast<std::uint64_t>(k), s.scans[i], s.neighbours[i]);
+                    drop, static_cast<std::uint64_t>(k), s.scans[i]);
     };
     auto integrate = [&](int d) {
       const int i = s.due[d];

@@ -11,6 +11,9 @@
 //         free space is one region with passages at least kMinPassageM wide.
 #include "scenarios/generators/map_generators.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -116,47 +119,6 @@ void draw_boundary(OccupancyGrid& grid, int t) {
   fill_box(grid, 0, g.height - t, g.width, g.height, true);
   fill_box(grid, 0, 0, t, g.height, true);
   fill_box(grid, g.width - t, 0, g.width, g.height, true);
-}
-
-// rewrites the 4-connected region of cells equal to `from` that holds `seed`
-// to `to` (scanline fill: memory grows with the region's outline, not its
-// area), calling visit(cell) on each; returns the number of cells filled
-template <class Visit>
-std::int64_t flood_fill(std::vector<std::uint8_t>& v, const GridGeometry& g, std::int32_t seed,
-                        std::uint8_t from, std::uint8_t to, Visit&& visit) {
-  if (v[seed] != from) return 0;
-  const int w = g.width;
-  std::int64_t count = 0;
-  std::vector<std::int32_t> stack{seed};
-  while (!stack.empty()) {
-    const std::int32_t c = stack.back();
-    stack.pop_back();
-    if (v[c] != from) continue;
-    // widen the seed into the whole run of its row
-    const int y = c / w;
-    const std::int32_t row = y * w;
-    int xl = c - row;
-    int xr = xl;
-    while (xl > 0 && v[row + xl - 1] == from) --xl;
-    while (xr + 1 < w && v[row + xr + 1] == from) ++xr;
-    for (int x = xl; x <= xr; ++x) {
-      v[row + x] = to;
-      visit(row + x);
-    }
-    count += xr - xl + 1;
-    // queue one seed for each run touching it in the rows below and above
-    for (const int ny : {y - 1, y + 1}) {
-      if (ny < 0 || ny >= g.height) continue;
-      const std::int32_t nrow = ny * w;
-      bool in_run = false;
-      for (int x = xl; x <= xr; ++x) {
-        const bool open = v[nrow + x] == from;
-        if (open && !in_run) stack.push_back(nrow + x);
-        in_run = open;
-      }
-    }
-  }
-  return count;
 }
 
 // ---------------------------------------------------------------------------
@@ -396,6 +358,16 @@ class CaveField {
   double lowest_ = 0.0;
 };
 
+// f(y) for y in [y0, y1), rows in parallel blocks (f must touch only row y's
+// own output)
+template <class F>
+void for_rows(int y0, int y1, F&& f) {
+  if (y1 <= y0) return;
+  tbb::parallel_for(tbb::blocked_range<int>(y0, y1, 64), [&](const tbb::blocked_range<int>& r) {
+    for (int y = r.begin(); y != r.end(); ++y) f(y);
+  });
+}
+
 // turns obstacle components smaller than min_cells back into free space
 void remove_specks(std::vector<std::uint8_t>& v, const GridGeometry& g, std::int64_t min_cells) {
   std::vector<std::int32_t> speck;
@@ -581,12 +553,9 @@ void keep_disc_reachable(OccupancyGrid& grid, std::int32_t seed, double radius_c
   }
   std::vector<std::uint8_t>& v = grid.cells();
   std::vector<std::uint8_t> dist(v.size());
-  std::vector<std::uint8_t> hit(static_cast<std::size_t>(w));
-  std::vector<const std::uint8_t*> rows;
-  std::vector<std::uint8_t> limits;
   auto row_of = [w](std::vector<std::uint8_t>& a, int y) { return &a[static_cast<std::size_t>(y) * w]; };
   // the rows of `dist` the disc centred on row y spans, with their limits
-  auto disc_rows = [&](int y) {
+  auto disc_rows = [&](int y, std::vector<const std::uint8_t*>& rows, std::vector<std::uint8_t>& limits) {
     rows.clear();
     limits.clear();
     for (int dy = std::max(-rmax, -y); dy <= rmax && y + dy < h; ++dy) {
@@ -597,17 +566,22 @@ void keep_disc_reachable(OccupancyGrid& grid, std::int32_t seed, double radius_c
 
   // erosion: a cell can hold the disc when on every disc row the nearest wall
   // lies beyond the disc's half-width there (rows off the grid are wall)
-  for (int y = 0; y < h; ++y) {
+  // (rows are independent: each pass runs them in parallel, the disc rows
+  // it reads written by the pass before)
+  for_rows(0, h, [&](int y) {
     row_distances(row_of(v, y), row_of(dist, y), w, true, [](std::uint8_t c) { return c != 0; });
-  }
-  for (int y = rmax; y + rmax < h; ++y) {
-    disc_rows(y);
+  });
+  for_rows(rmax, h - rmax, [&](int y) {
+    std::vector<const std::uint8_t*> rows;
+    std::vector<std::uint8_t> limits;
+    disc_rows(y, rows, limits);
+    std::vector<std::uint8_t> hit(static_cast<std::size_t>(w));
     all_rows_beyond(rows, limits, w, hit.data());
     std::uint8_t* out = row_of(v, y);
     for (int x = 0; x < w; ++x) {
       if (hit[x] != 0) out[x] = unvisited;
     }
-  }
+  });
 
   // the disc centres reachable from the seed, then every sizeable region
   // joined to them (tunnels stay a disc clear of the boundary wall)
@@ -619,13 +593,15 @@ void keep_disc_reachable(OccupancyGrid& grid, std::int32_t seed, double radius_c
 
   // dilation: a cell is rock unless some reached centre's disc covers it,
   // that is unless on some disc row a reached centre lies within the limit
-  for (int y = 0; y < h; ++y) {
+  for_rows(0, h, [&](int y) {
     row_distances(row_of(v, y), row_of(dist, y), w, false, [](std::uint8_t c) { return c == reached; });
-  }
-  for (int y = 0; y < h; ++y) {
-    disc_rows(y);
+  });
+  for_rows(0, h, [&](int y) {
+    std::vector<const std::uint8_t*> rows;
+    std::vector<std::uint8_t> limits;
+    disc_rows(y, rows, limits);
     all_rows_beyond(rows, limits, w, row_of(v, y));
-  }
+  });
 }
 
 }  // namespace
