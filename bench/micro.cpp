@@ -46,11 +46,12 @@ const std::vector<Pose>& poses() {
 void BM_Scan(benchmark::State& state) {
   const World& w = caves();
   Scan scan;
+  std::vector<int> scratch;
   const RandomStream r(1, 0, Purpose::range_noise);
   std::size_t k = 0;
   std::int64_t cells = 0;
   for (auto _ : state) {
-    sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, poses()[k++ % poses().size()], r, r, 0, scan);
+    sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, poses()[k++ % poses().size()], r, r, 0, scan, scratch);
     cells += static_cast<std::int64_t>(scan.cells.size());
     benchmark::DoNotOptimize(scan.cells.data());
   }
@@ -62,11 +63,12 @@ BENCHMARK(BM_Scan);
 void BM_Integrate(benchmark::State& state) {
   const World& w = caves();
   std::vector<Scan> scans(poses().size());
+  std::vector<int> scratch;
   const RandomStream r(1, 0, Purpose::range_noise);
   LocalMap map(w.grid.geometry());
   std::int64_t cells = 0;
   for (std::size_t k = 0; k < scans.size(); ++k) {
-    sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, poses()[k], r, r, 0, scans[k]);
+    sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, poses()[k], r, r, 0, scans[k], scratch);
     map.integrate(scans[k], nullptr);
     cells += static_cast<std::int64_t>(scans[k].cells.size());
   }
@@ -82,10 +84,11 @@ BENCHMARK(BM_Integrate);
 void BM_IntegrateNew(benchmark::State& state) {
   const World& w = caves();
   std::vector<Scan> scans(poses().size());
+  std::vector<int> scratch;
   const RandomStream r(1, 0, Purpose::range_noise);
   std::int64_t cells = 0;
   for (std::size_t k = 0; k < scans.size(); ++k) {
-    sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, poses()[k], r, r, 0, scans[k]);
+    sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, poses()[k], r, r, 0, scans[k], scratch);
     cells += static_cast<std::int64_t>(scans[k].cells.size());
   }
   std::vector<CellChange> changes;

@@ -19,7 +19,8 @@ Scan scan_alone(const sensors::RangeSensorModel& model, const OccupancyGrid& gri
   sensors::RangeSensorModel clean = model;  // references are noise-free
   clean.noise_sigma_m = 0.0;
   clean.dropout = 0.0;
-  sensors::scan(clean, grid, sensors::RobotBodies{}, 0, pose, none, none, 0, s);
+  std::vector<int> scratch;
+  sensors::scan(clean, grid, sensors::RobotBodies{}, 0, pose, none, none, 0, s, scratch);
   return s;
 }
 

@@ -280,7 +280,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       const RandomStream noise(seed, i, Purpose::range_noise);
       const RandomStream drop(seed, i, Purpose::beam_dropout);
       sensors::scan(world.sensor, world.grid, bodies, i, {s.x[i], s.y[i], s.theta[i]}, noise,
-                    drop, static_cast<std::uint64_t>(k), s.scans[i]);
+                    drop, static_cast<std::uint64_t>(k), s.scans[i], s.neighbours[i]);
     };
     auto integrate = [&](int d) {
       const int i = s.due[d];

@@ -75,48 +75,46 @@ void trace_cells(const GridGeometry& g, double ox, double oy, double dx, double 
 
 void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotBodies& bodies,
           int self, const Pose& pose, const RandomStream& noise, const RandomStream& dropout,
-          std::uint64_t tick, Scan& out) {
+          std::uint64_t tick, Scan& out, std::vector<int>& neighbours) {
   const BeamFan& fan = model.fan;
   const double max_range = fan.range_m;
   const GridGeometry& g = grid.geometry();
   const std::vector<std::uint8_t>& wall = grid.cells();
   out.reset(fan.size());
+  // robots whose body can meet a beam
+  neighbours.clear();
+  if (bodies.index != nullptr) {
+    bodies.index->within(pose.x, pose.y, max_range + bodies.radius_m, self, bodies.x, bodies.y,
+                         neighbours);
+  }
   const double ch = std::cos(pose.theta);
   const double sh = std::sin(pose.theta);
   const int beams = fan.size();
   // the nearest robot body on each beam; a body is tried only on the beams
   // that pass within its angular reach asin(r / d) (bounded from above, with
-  // a margin), which gives the same minimum as trying every beam. The
-  // minimum does not depend on the order bodies are tried in.
+  // a margin), which gives the same minimum as trying every beam
   t_robot_.assign(static_cast<std::size_t>(beams), std::numeric_limits<double>::infinity());
-  const double r = bodies.radius_m;
-  const double reach2 = (max_range + r) * (max_range + r);
-  const double inv_step = 1.0 / fan.step_rad;
-  const double last_k = beams - 1;
-  if (bodies.index != nullptr) bodies.index->for_each_candidate(pose.x, pose.y, max_range + r, [&](int j) {
-    if (j == self) return;
+  for (int j : neighbours) {
     const double rx = bodies.x[j] - pose.x;
     const double ry = bodies.y[j] - pose.y;
     const double d2 = rx * rx + ry * ry;
-    if (d2 >= reach2 || d2 <= r * r) return;  // out of range, or inside it: no beam meets it
+    if (d2 <= bodies.radius_m * bodies.radius_m) continue;  // inside: no beam meets it
     // asin(q) <= q + q^3 on [0, 1]; 0.005 rad covers rough_atan2's error
-    const double q = std::min(1.0, r / std::sqrt(d2));
+    const double q = std::min(1.0, bodies.radius_m / std::sqrt(d2));
     const double reach = q + q * q * q + 0.005;
-    // the body's bearing in beam steps from beam 0, in [-pi, pi) relative to
-    // the heading first; the fan's ends are checked across the wrap
-    double rel = rough_atan2(ry, rx) - pose.theta;
-    rel -= 2 * std::numbers::pi * std::floor((rel + std::numbers::pi) / (2 * std::numbers::pi));
-    for (double wrap : {0.0, -2 * std::numbers::pi, 2 * std::numbers::pi}) {
-      const double lo = std::ceil((rel + wrap - reach - fan.first_rad) * inv_step);
-      const double hi = std::floor((rel + wrap + reach - fan.first_rad) * inv_step);
-      if (hi < 0.0 || lo > last_k) continue;
-      for (int k = static_cast<int>(std::max(lo, 0.0)); k <= static_cast<int>(std::min(hi, last_k)); ++k) {
+    const double bearing = rough_atan2(ry, rx) - pose.theta;
+    for (double wrap : {-2 * std::numbers::pi, 0.0, 2 * std::numbers::pi}) {
+      const double lo = std::ceil((bearing + wrap - reach - fan.first_rad) / fan.step_rad);
+      const double hi = std::floor((bearing + wrap + reach - fan.first_rad) / fan.step_rad);
+      for (int k = std::max(0, static_cast<int>(std::max(lo, -1.0)));
+           k <= std::min(beams - 1, static_cast<int>(std::min(hi, static_cast<double>(beams)))); ++k) {
         double dx, dy;
         fan.direction(ch, sh, k, dx, dy);
-        t_robot_[k] = std::min(t_robot_[k], ray_circle(pose.x, pose.y, dx, dy, bodies.x[j], bodies.y[j], r));
+        t_robot_[k] = std::min(t_robot_[k], ray_circle(pose.x, pose.y, dx, dy, bodies.x[j],
+                                                         bodies.y[j], bodies.radius_m));
       }
     }
-  });
+  }
   for (int k = 0; k < beams; ++k) {
     double dx, dy;
     fan.direction(ch, sh, k, dx, dy);

@@ -41,6 +41,6 @@ struct RobotBodies {
 /// the cells it entered. Noise draws come from the streams at counter `tick`.
 void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotBodies& bodies,
           int self, const Pose& pose, const RandomStream& noise, const RandomStream& dropout,
-          std::uint64_t tick, Scan& out);
+          std::uint64_t tick, Scan& out, std::vector<int>& scratch_neighbours);
 
 }  // namespace swarmex::sensors

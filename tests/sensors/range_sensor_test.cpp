@@ -37,8 +37,9 @@ TEST_CASE("each beam returns the analytic distance to the box walls", "[sensor]"
   const RangeSensorModel m = model();
   const Pose pose{0.75, 1.03, 0.4};
   Scan s;
+  std::vector<int> scratch;
   const RandomStream r(1, 0, Purpose::range_noise);
-  scan(m, g, RobotBodies{}, 0, pose, r, r, 0, s);
+  scan(m, g, RobotBodies{}, 0, pose, r, r, 0, s, scratch);
   for (int k = 0; k < 35; ++k) {
     const double a = pose.theta + (-170 + 10 * k) * std::numbers::pi / 180;
     const double c = std::cos(a), sn = std::sin(a);
@@ -66,8 +67,9 @@ TEST_CASE("a beam meets another robot's body at the exact ray-circle distance", 
   SpatialIndex index;
   index.build(x, y, 2, 2.5, 4, 4);
   Scan s;
+  std::vector<int> scratch;
   const RandomStream r(1, 0, Purpose::range_noise);
-  scan(m, g, RobotBodies{x, y, &index, 0.06}, 0, {1.0, 2.0, 0.0}, r, r, 0, s);
+  scan(m, g, RobotBodies{x, y, &index, 0.06}, 0, {1.0, 2.0, 0.0}, r, r, 0, s, scratch);
   const int ahead = 17;  // bearing 0
   CHECK(s.hit[ahead] == kHitRobot);
   CHECK(s.range_m[ahead] == Approx(1.0 - std::sqrt(0.06 * 0.06 - 0.03 * 0.03)).epsilon(1e-12));
@@ -79,10 +81,11 @@ TEST_CASE("range noise and dropout are seeded, reproducible and of the set size"
   RangeSensorModel m = model();
   m.noise_sigma_m = 0.05;
   m.dropout = 0.2;
+  std::vector<int> scratch;
   auto run = [&](std::uint64_t seed, std::uint64_t tick) {
     Scan s;
     const RandomStream noise(seed, 3, Purpose::range_noise), drop(seed, 3, Purpose::beam_dropout);
-    scan(m, g, RobotBodies{}, 0, {0.5, 0.5, 0.0}, noise, drop, tick, s);
+    scan(m, g, RobotBodies{}, 0, {0.5, 0.5, 0.0}, noise, drop, tick, s, scratch);
     return s;
   };
   CHECK(run(7, 3).range_m == run(7, 3).range_m);
@@ -94,7 +97,7 @@ TEST_CASE("range noise and dropout are seeded, reproducible and of the set size"
     RangeSensorModel c = model();
     Scan s;
     const RandomStream r(1, 0, Purpose::range_noise);
-    scan(c, g, RobotBodies{}, 0, {0.5, 0.5, 0.0}, r, r, 0, s);
+    scan(c, g, RobotBodies{}, 0, {0.5, 0.5, 0.0}, r, r, 0, s, scratch);
     return s;
   }();
   for (std::uint64_t tick = 0; tick < 400; ++tick) {
@@ -133,7 +136,8 @@ TEST_CASE("robot hits equal trying every body on every beam, in dense swarms", "
       const RandomStream r(1, 0, Purpose::range_noise);
       const Pose pose{x[0], y[0], ang(rng)};
       Scan s;
-      scan(m, g, RobotBodies{x.data(), y.data(), &index, 0.06}, 0, pose, r, r, 0, s);
+      std::vector<int> scratch;
+      scan(m, g, RobotBodies{x.data(), y.data(), &index, 0.06}, 0, pose, r, r, 0, s, scratch);
       const double ch = std::cos(pose.theta), sh = std::sin(pose.theta);
       for (int k = 0; k < m.fan.size(); ++k) {
         double dx, dy;
