@@ -1,6 +1,7 @@
 #include "agents/local_map.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 
 namespace swarmex {
@@ -171,23 +172,25 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
     const int last = scan.end[k] - 1;
     if (last < first) continue;  // dropped
     // most cells are FREE already: look at the tile's rows directly and go
-    // through the writer only for a cell that changes
-    int ctx = -1, cty = -1;
-    const std::uint64_t* rows = nullptr;
+    // through the writer only for a cell that changes. A tile not yet made
+    // reads as all-UNKNOWN rows; the tile is told by one compare of the
+    // cell's column and row with their in-tile bits masked off
+    static constexpr std::array<std::uint64_t, Tile::kSize> kNoTile{};
+    constexpr std::uint32_t kInTile = Tile::kSize - 1;
+    std::uint32_t focus = ~std::uint32_t{0};
+    const std::uint64_t* rows = kNoTile.data();
     for (int c = first; c < last; ++c) {
       const int ix = scan.cells[c].ix, iy = scan.cells[c].iy;
-      const int tx = ix >> Tile::kShift, ty = iy >> Tile::kShift;
-      if (tx != ctx || ty != cty) {
-        ctx = tx;
-        cty = ty;
-        rows = peek_rows(tx, ty);
+      const std::uint32_t tile_key = (static_cast<std::uint32_t>(iy) << 16 | static_cast<std::uint32_t>(ix)) &
+                                     ~(kInTile << 16 | kInTile);
+      if (tile_key != focus) {
+        focus = tile_key;
+        const std::uint64_t* r = peek_rows(ix >> Tile::kShift, iy >> Tile::kShift);
+        rows = r == nullptr ? kNoTile.data() : r;
       }
-      if (rows != nullptr &&
-          ((rows[iy & (Tile::kSize - 1)] >> (2 * (ix & (Tile::kSize - 1)))) & 3u) == kFree) {
-        continue;
-      }
+      if (((rows[iy & (Tile::kSize - 1)] >> (2 * (ix & (Tile::kSize - 1)))) & 3u) == kFree) continue;
       w.set(ix, iy, kFree);
-      rows = peek_rows(tx, ty);  // the write may have made or copied the tile
+      focus = ~std::uint32_t{0};  // the write may have made or copied the tile
     }
     const ScanCell end_cell = scan.cells[last];
     if (end_cell.outside()) continue;  // the edge of the world
