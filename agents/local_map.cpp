@@ -177,6 +177,13 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
     // cell's column and row with their in-tile bits masked off
     static constexpr std::array<std::uint64_t, Tile::kSize> kNoTile{};
     constexpr std::uint32_t kInTile = Tile::kSize - 1;
+    // the tiles further along the beam, looked up and their rows fetched
+    // now, so those lookups overlap instead of waiting one after another
+    for (int c = first + 16; c < last; c += 16) {
+      const int ix = scan.cells[c].ix, iy = scan.cells[c].iy;
+      const std::uint64_t* r = peek_rows(ix >> Tile::kShift, iy >> Tile::kShift);
+      if (r != nullptr) __builtin_prefetch(r + (iy & (Tile::kSize - 1)));
+    }
     std::uint32_t focus = ~std::uint32_t{0};
     const std::uint64_t* rows = kNoTile.data();
     for (int c = first; c < last; ++c) {
