@@ -59,6 +59,34 @@ void BM_Scan(benchmark::State& state) {
 }
 BENCHMARK(BM_Scan);
 
+// one scan from inside a packed swarm: 400 robots at 0.3 m spacing (as the
+// scale scenarios start) on the open square map, each robot in turn; the
+// robot bodies within reach dominate
+void BM_ScanCrowd(benchmark::State& state) {
+  static const World w = prepare_world(parse_scenario("", "micro", {"robots=1", "map=\"square\""}));
+  std::vector<double> x, y;
+  for (int i = 0; i < 20; ++i) {
+    for (int j = 0; j < 20; ++j) {
+      x.push_back(2.0 + 0.3 * i);
+      y.push_back(2.0 + 0.3 * j);
+    }
+  }
+  const int n = static_cast<int>(x.size());
+  SpatialIndex index;
+  index.build(x.data(), y.data(), n, 1.0, w.grid.geometry().width_m(), w.grid.geometry().height_m());
+  const sensors::RobotBodies bodies{x.data(), y.data(), &index, 0.06};
+  Scan scan;
+  std::vector<int> scratch;
+  const RandomStream r(1, 0, Purpose::range_noise);
+  int k = 0;
+  for (auto _ : state) {
+    const int i = k++ % n;
+    sensors::scan(w.sensor, w.grid, bodies, i, {x[i], y[i], 0.1 * i}, r, r, 0, scan, scratch);
+    benchmark::DoNotOptimize(scan.cells.data());
+  }
+}
+BENCHMARK(BM_ScanCrowd);
+
 // integrating one scan into a local map that already knows the area
 void BM_Integrate(benchmark::State& state) {
   const World& w = caves();
