@@ -61,6 +61,9 @@ class LocalMap {
   ~LocalMap() = default;
 
   [[nodiscard]] const GridGeometry& geometry() const { return geometry_; }
+  /// Tiles across and up the grid (the last ones may stick out past its edge).
+  [[nodiscard]] int tiles_x() const { return tiles_x_; }
+  [[nodiscard]] int tiles_y() const { return tiles_y_; }
   [[nodiscard]] std::uint8_t at(std::int32_t cell) const;
   /// Every cell, dense, in grid order.
   [[nodiscard]] std::vector<std::uint8_t> dense() const;

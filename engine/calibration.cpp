@@ -24,6 +24,12 @@ Scan scan_alone(const sensors::RangeSensorModel& model, const OccupancyGrid& gri
   return s;
 }
 
+// a calibration that cannot be done: the fault lies with the setting `key`
+[[noreturn]] void refuse(const Spec& spec, const char* key, const char* why) {
+  const SourceLocation at = spec.where(key);
+  throw InputError(at.file, at.line, key, why);
+}
+
 }  // namespace
 
 Calibration calibrate(const Spec& spec) {
@@ -55,10 +61,9 @@ Calibration calibrate(const Spec& spec) {
     in.hit = s.hit.data();
     const double f = agents::wall_force(in, unit).norm();
     if (!(f > 0.0)) {
-      const SourceLocation at = spec.where("sensor.range_m");
-      throw InputError(at.file, at.line, "sensor.range_m",
-                       "no beam meets a wall 1 m ahead, so Q_wall cannot be calibrated: the sensor "
-                       "needs a range over 1 m and a beam within 60 degrees of the heading");
+      refuse(spec, "sensor.range_m",
+             "no beam meets a wall 1 m ahead, so Q_wall cannot be calibrated: the sensor needs a "
+             "range over 1 m and a beam within 60 degrees of the heading");
     }
     cal.q_wall = 1.0 / f;
   }
@@ -81,10 +86,8 @@ Calibration calibrate(const Spec& spec) {
     });
     const double n = f.norm();
     if (!(n > 0.0)) {
-      const SourceLocation at = spec.where("sensor.first_bearing_deg");
-      throw InputError(at.file, at.line, "sensor.first_bearing_deg",
-                       "no beam lies within 90 degrees of the heading, so Q_frontier cannot be "
-                       "calibrated");
+      refuse(spec, "sensor.first_bearing_deg",
+             "no beam lies within 90 degrees of the heading, so Q_frontier cannot be calibrated");
     }
     cal.q_frontier = 1.0 / n;
   }

@@ -92,8 +92,7 @@ void hash_maps(const std::vector<LocalMap>& maps, XXH3_state_t* h) {
 // decoded once at the end.
 std::vector<std::uint8_t> joined_map(const std::vector<LocalMap>& maps) {
   const GridGeometry& g = maps[0].geometry();
-  const int tiles_x = (g.width + Tile::kSize - 1) >> Tile::kShift;
-  const int tiles_y = (g.height + Tile::kSize - 1) >> Tile::kShift;
+  const int tiles_x = maps[0].tiles_x(), tiles_y = maps[0].tiles_y();
   std::vector<std::uint64_t> rows(static_cast<std::size_t>(tiles_x) * tiles_y * Tile::kSize, 0);
   std::unordered_set<const Tile*> done;
   for (const LocalMap& m : maps) {
