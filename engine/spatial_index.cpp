@@ -27,12 +27,15 @@ void SpatialIndex::within(double x, double y, double r, int self, const double* 
   out.clear();
   const double r2 = r * r;
   for_each_candidate(x, y, r, [&](int j) {
-    if (j == self) return;
-    const double dx = px[j] - x;
-    const double dy = py[j] - y;
-    if (dx * dx + dy * dy < r2) out.push_back(j);
+    if (j != self && near(x, y, r2, px[j], py[j])) out.push_back(j);
   });
   std::sort(out.begin(), out.end());
+}
+
+void SpatialIndex::keep_within(double x, double y, double r, const double* px, const double* py,
+                               std::vector<int>& ids) {
+  const double r2 = r * r;
+  std::erase_if(ids, [&](int j) { return !near(x, y, r2, px[j], py[j]); });
 }
 
 }  // namespace swarmex

@@ -36,7 +36,18 @@ class SpatialIndex {
   void within(double x, double y, double r, int self, const double* px, const double* py,
               std::vector<int>& out) const;
 
+  /// Keeps, in order, the ids of `ids` strictly within r of (x, y), by the
+  /// same test as within(): a list within() found for a radius of at least
+  /// r becomes exactly the list it finds for r.
+  static void keep_within(double x, double y, double r, const double* px, const double* py,
+                          std::vector<int>& ids);
+
  private:
+  [[nodiscard]] static bool near(double x, double y, double r2, double px, double py) {
+    const double dx = px - x;
+    const double dy = py - y;
+    return dx * dx + dy * dy < r2;
+  }
   [[nodiscard]] int bucket(double v, int n) const {
     const int b = static_cast<int>(std::floor(v * inv_cell_));
     return b < 0 ? 0 : (b >= n ? n - 1 : b);

@@ -62,7 +62,8 @@ struct State {
   std::vector<Scan> scans;            // (robots) the latest scan
   std::vector<std::vector<TileUpdate>> shared;   // (robots) share-phase joins
   std::vector<std::vector<CellChange>> changes;  // (robots) this tick's changes to its map
-  std::vector<std::vector<int>> neighbours;      // (robots) scratch
+  std::vector<std::vector<int>> neighbours;      // (robots) the last neighbour query's ids
+  std::vector<double> neighbour_r;               // (robots) its radius
   std::vector<std::int64_t> collisions, bumps, control_steps;  // (robots)
   std::vector<comms::ShareStats> share;           // (robots)
   std::vector<LocalMap> maps;          // (robots), or one map shared by all (global)
@@ -178,6 +179,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   s.shared.resize(n);
   s.changes.resize(n);
   s.neighbours.resize(n);
+  s.neighbour_r.assign(n, 0.0);
   s.collisions.assign(n, 0);
   s.bumps.assign(n, 0);
   s.control_steps.assign(n, 0);
@@ -280,6 +282,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       const RandomStream drop(seed, i, Purpose::beam_dropout);
       sensors::scan(world.sensor, world.grid, bodies, i, {s.x[i], s.y[i], s.theta[i]}, noise,
                     drop, static_cast<std::uint64_t>(k), s.scans[i], s.neighbours[i]);
+      s.neighbour_r[i] = world.sensor.fan.range_m + spec.robot_radius_m;  // the sensor's query
     };
     auto integrate = [&](int d) {
       const int i = s.due[d];
@@ -289,8 +292,15 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     // control: forces -> command, and the next jittered control time
     auto control = [&](int d) {
       const int i = s.due[d];
+      // the robots within force range: the sensor's or the sharing's list
+      // filtered when it reached as far, else a query of its own
       std::vector<int>& nb = s.neighbours[i];
-      s.index.within(s.x[i], s.y[i], spec.robot_force_range_m, i, s.x.data(), s.y.data(), nb);
+      if (s.neighbour_r[i] >= spec.robot_force_range_m) {
+        SpatialIndex::keep_within(s.x[i], s.y[i], spec.robot_force_range_m, s.x.data(), s.y.data(), nb);
+      } else {
+        s.index.within(s.x[i], s.y[i], spec.robot_force_range_m, i, s.x.data(), s.y.data(), nb);
+      }
+      s.neighbour_r[i] = spec.robot_force_range_m;
       double nx[64], ny[64];
       std::vector<double> big_x, big_y;
       double* bx = nx;
@@ -357,6 +367,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
         s.shared[i].clear();
         s.index.within(s.x[i], s.y[i], spec.sharing_range_m, i, s.x.data(), s.y.data(),
                        s.neighbours[i]);
+        s.neighbour_r[i] = spec.sharing_range_m;
         range_sharing.collect(i, s.maps, s.neighbours[i].data(),
                               static_cast<int>(s.neighbours[i].size()), s.shared[i], s.share[i]);
       });

@@ -39,6 +39,8 @@ struct RobotBodies {
 
 /// One scan for robot `self` at `pose` into `out`: each beam's reading and
 /// the cells it entered. Noise draws come from the streams at counter `tick`.
+/// On return `scratch_neighbours` holds the robots within range + radius of
+/// the pose (SpatialIndex::within), when `bodies` has an index.
 void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotBodies& bodies,
           int self, const Pose& pose, const RandomStream& noise, const RandomStream& dropout,
           std::uint64_t tick, Scan& out, std::vector<int>& scratch_neighbours);
