@@ -94,6 +94,8 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
   // that pass within its angular reach asin(r / d) (bounded from above, with
   // a margin), which gives the same minimum as trying every beam
   t_robot_.assign(static_cast<std::size_t>(beams), std::numeric_limits<double>::infinity());
+  const double inv_step = 1.0 / fan.step_rad;
+  const double last_rad = fan.first_rad + (beams - 1) * fan.step_rad;
   for (int j : neighbours) {
     const double rx = bodies.x[j] - pose.x;
     const double ry = bodies.y[j] - pose.y;
@@ -104,8 +106,10 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
     const double reach = q + q * q * q + 0.005;
     const double bearing = rough_atan2(ry, rx) - pose.theta;
     for (double wrap : {-2 * std::numbers::pi, 0.0, 2 * std::numbers::pi}) {
-      const double lo = std::ceil((bearing + wrap - reach - fan.first_rad) / fan.step_rad);
-      const double hi = std::floor((bearing + wrap + reach - fan.first_rad) / fan.step_rad);
+      // most wraps miss the fan altogether (the margin covers the rounding)
+      if (bearing + wrap + reach < fan.first_rad - 0.01 || bearing + wrap - reach > last_rad + 0.01) continue;
+      const double lo = std::ceil((bearing + wrap - reach - fan.first_rad) * inv_step);
+      const double hi = std::floor((bearing + wrap + reach - fan.first_rad) * inv_step);
       for (int k = std::max(0, static_cast<int>(std::max(lo, -1.0)));
            k <= std::min(beams - 1, static_cast<int>(std::min(hi, static_cast<double>(beams)))); ++k) {
         double dx, dy;
