@@ -222,11 +222,14 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   const int jitter = spec.jitter_ticks();
   double next_progress = options.progress ? 0.0 : std::numeric_limits<double>::infinity();
   Profile& prof = result.profile;
-  auto lap = [&prof, t0 = Clock::now()](int phase) mutable {
+  // seconds since the last call
+  auto elapsed = [t0 = Clock::now()]() mutable {
     const auto t1 = Clock::now();
-    prof.seconds[phase] += std::chrono::duration<double>(t1 - t0).count();
+    const double s = std::chrono::duration<double>(t1 - t0).count();
     t0 = t1;
+    return s;
   };
+  auto lap = [&](int phase) { prof.seconds[phase] += elapsed(); };
   // Phases that only touch the robot's own state run fused, one task a
   // robot, so a tick needs fewer parallel loops and a scan is still in
   // cache when its map takes it. Each task times its parts, and the loop's
@@ -243,17 +246,17 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
         t0 = t1;
       }
     });
-    const auto t_before = prof.seconds;
-    lap(parts.begin()->first);
-    const double wall = prof.seconds[parts.begin()->first] - t_before[parts.begin()->first];
+    const double wall = elapsed();
     std::array<double, kPhaseCount> sum{};
     double total = 0;
     for (const auto& one : part_s) {
       for (int p = 0; p < kPhaseCount; ++p) sum[p] += one[p];
     }
     for (double v : sum) total += v;
-    if (total <= 0) return;
-    prof.seconds[parts.begin()->first] -= wall;
+    if (total <= 0) {
+      prof.seconds[parts.begin()->first] += wall;
+      return;
+    }
     for (int p = 0; p < kPhaseCount; ++p) prof.seconds[p] += wall * sum[p] / total;
   };
 
