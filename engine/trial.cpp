@@ -285,7 +285,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       const RandomStream drop(seed, i, Purpose::beam_dropout);
       sensors::scan(world.sensor, world.grid, bodies, i, {s.x[i], s.y[i], s.theta[i]}, noise,
                     drop, static_cast<std::uint64_t>(k), s.scans[i], s.neighbours[i]);
-      s.neighbour_r[i] = world.sensor.fan.range_m + spec.robot_radius_m;  // the sensor's query
+      s.neighbour_r[i] = sensors::body_reach_m(world.sensor, bodies);  // the sensor's query
     };
     auto integrate = [&](int d) {
       const int i = s.due[d];

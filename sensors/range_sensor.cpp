@@ -84,7 +84,7 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
   // robots whose body can meet a beam
   neighbours.clear();
   if (bodies.index != nullptr) {
-    bodies.index->within(pose.x, pose.y, max_range + bodies.radius_m, self, bodies.x, bodies.y,
+    bodies.index->within(pose.x, pose.y, body_reach_m(model, bodies), self, bodies.x, bodies.y,
                          neighbours);
   }
   const double ch = std::cos(pose.theta);

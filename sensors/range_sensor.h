@@ -37,9 +37,14 @@ struct RobotBodies {
 [[nodiscard]] double ray_circle(double ox, double oy, double dx, double dy, double cx,
                                 double cy, double r);
 
+/// How far from the robot a body can be and still meet a beam.
+[[nodiscard]] inline double body_reach_m(const RangeSensorModel& model, const RobotBodies& bodies) {
+  return model.fan.range_m + bodies.radius_m;
+}
+
 /// One scan for robot `self` at `pose` into `out`: each beam's reading and
 /// the cells it entered. Noise draws come from the streams at counter `tick`.
-/// On return `scratch_neighbours` holds the robots within range + radius of
+/// On return `scratch_neighbours` holds the robots within body_reach_m of
 /// the pose (SpatialIndex::within), when `bodies` has an index.
 void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotBodies& bodies,
           int self, const Pose& pose, const RandomStream& noise, const RandomStream& dropout,
