@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/big_vector.h"
 #include "agents/local_map.h"
 
 namespace swarmex {
@@ -16,7 +17,9 @@ namespace swarmex {
 class SwarmCoverage {
  public:
   explicit SwarmCoverage(const std::vector<std::uint8_t>& reachable)
-      : reachable_(&reachable), wall_(reachable.size(), 0), known_(reachable.size(), 0) {}
+      : reachable_(&reachable),
+        wall_(big_vector<std::uint16_t>(reachable.size(), 0)),
+        known_(big_vector<std::uint8_t>(reachable.size(), 0)) {}
 
   /// One map's cell changed. Every change of a scan must come here, and of
   /// a merge at least every cell that became WALL.

@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/big_vector.h"
+
 namespace swarmex {
 
 /// Shape of a square-celled grid laid over the world.
@@ -40,7 +42,7 @@ class OccupancyGrid {
  public:
   OccupancyGrid() = default;
   explicit OccupancyGrid(GridGeometry geometry)
-      : geometry_(geometry), wall_(static_cast<std::size_t>(geometry.cell_count()), 0) {}
+      : geometry_(geometry), wall_(big_vector<std::uint8_t>(static_cast<std::size_t>(geometry.cell_count()), 0)) {}
 
   [[nodiscard]] const GridGeometry& geometry() const { return geometry_; }
   [[nodiscard]] bool is_wall(int ix, int iy) const {

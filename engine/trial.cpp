@@ -4,10 +4,10 @@
 
 #include <algorithm>
 #include <array>
-#include <functional>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <numbers>
@@ -17,6 +17,7 @@
 #include "agents/controllers.h"
 #include "agents/local_map.h"
 #include "comms/sharing.h"
+#include "engine/big_vector.h"
 #include "engine/coverage.h"
 #include "engine/parallel.h"
 #include "engine/physics.h"
@@ -106,7 +107,7 @@ std::vector<std::uint8_t> joined_map(const std::vector<LocalMap>& maps) {
   // decode a tile row at a time; rows all UNKNOWN (most, in a big world)
   // are left as they are
   static_assert(kUnknown == 0);
-  std::vector<std::uint8_t> out(static_cast<std::size_t>(g.cell_count()), kUnknown);
+  std::vector<std::uint8_t> out = big_vector<std::uint8_t>(static_cast<std::size_t>(g.cell_count()), kUnknown);
   for (int iy = 0; iy < g.height; ++iy) {
     for (int tx = 0; tx < tiles_x; ++tx) {
       const std::size_t t = static_cast<std::size_t>(iy >> Tile::kShift) * tiles_x + tx;

@@ -24,6 +24,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/big_vector.h"
 #include "engine/random.h"
 
 namespace swarmex {
@@ -552,7 +553,7 @@ void keep_disc_reachable(OccupancyGrid& grid, std::int32_t seed, double radius_c
         std::floor(std::sqrt(radius_cells * radius_cells - dy * dy) + 1e-9));
   }
   std::vector<std::uint8_t>& v = grid.cells();
-  std::vector<std::uint8_t> dist(v.size());
+  std::vector<std::uint8_t> dist = big_vector<std::uint8_t>(v.size(), 0);
   auto row_of = [w](std::vector<std::uint8_t>& a, int y) { return &a[static_cast<std::size_t>(y) * w]; };
   // the rows of `dist` the disc centred on row y spans, with their limits
   auto disc_rows = [&](int y, std::vector<const std::uint8_t*>& rows, std::vector<std::uint8_t>& limits) {
