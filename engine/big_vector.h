@@ -17,6 +17,7 @@ template <class T>
 [[nodiscard]] std::vector<T> big_vector(std::size_t n, const T& value) {
   std::vector<T> v;
   v.reserve(n);  // large blocks come straight from mmap, not yet touched
+#ifdef MADV_HUGEPAGE
   constexpr std::size_t kHuge = std::size_t{2} << 20;
   const std::size_t bytes = n * sizeof(T);
   if (bytes >= 8 * kHuge) {
@@ -25,6 +26,7 @@ template <class T>
     const auto end = reinterpret_cast<std::uintptr_t>(v.data()) + bytes;
     if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
   }
+#endif
   v.assign(n, value);
   return v;
 }
