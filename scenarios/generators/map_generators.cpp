@@ -283,7 +283,6 @@ class CaveField {
         l.column[x] = static_cast<int>(fu);
         l.weight[x] = smoothstep(u - fu);
       }
-      l.row.resize(static_cast<std::size_t>(l.nx));
       lowest_ -= l.amplitude;
     }
   }
@@ -307,22 +306,24 @@ class CaveField {
   }
 
   // the field over row y, written to out[0 .. width); with clear_start the
-  // start corner is pulled down to the field's lowest value so it stays clear
-  void row(int y, double* out, bool clear_start) {
+  // start corner is pulled down to the field's lowest value so it stays clear.
+  // `blend` is the caller's scratch, so rows can be made on several threads
+  void row(int y, double* out, bool clear_start, std::vector<double>& blend) const {
     std::fill(out, out + g_.width, 0.0);
-    for (Lattice& l : lattice_) {
+    for (const Lattice& l : lattice_) {
       // blend the two lattice rows around y once for the whole grid row
       const double v = (g_.center_y(y) + l.offset_y) / l.spacing_m;
       const int j = static_cast<int>(std::floor(v));
       const double fy = smoothstep(v - j);
       const double* r0 = &l.values[static_cast<std::size_t>(j) * l.nx];
       const double* r1 = r0 + l.nx;
-      for (int i = 0; i < l.nx; ++i) l.row[i] = r0[i] + (r1[i] - r0[i]) * fy;
+      blend.resize(static_cast<std::size_t>(l.nx));
+      for (int i = 0; i < l.nx; ++i) blend[i] = r0[i] + (r1[i] - r0[i]) * fy;
       // then along the row, one lattice cell's run of columns at a time
       for (int x = 0; x < g_.width;) {
         const int i = l.column[x];
-        const double a = l.row[i];
-        const double b = l.row[i + 1] - a;
+        const double a = blend[i];
+        const double b = blend[i + 1] - a;
         for (; x < g_.width && l.column[x] == i; ++x) out[x] += l.amplitude * (a + b * l.weight[x]);
       }
     }
@@ -352,7 +353,6 @@ class CaveField {
     std::vector<double> values;  // (ny x nx), row-major
     std::vector<int> column;     // lattice column left of each grid column
     std::vector<double> weight;  // smoothed blend weight of each grid column
-    std::vector<double> row;     // scratch: the lattice blended to one y
   };
   const GridGeometry& g_;
   std::array<Lattice, kCaveOctaves.size()> lattice_;
@@ -615,7 +615,7 @@ OccupancyGrid generate_caves(const GridGeometry& geometry, std::uint64_t seed) {
   const int t = cells_for(kWallThicknessM, res);
   const RandomStream rng = map_stream(seed);
   CaveField field(g, rng);
-  std::vector<double> row(static_cast<std::size_t>(g.width));
+  std::vector<double> row(static_cast<std::size_t>(g.width)), blend;
 
   // pick the threshold as a quantile of the natural field (without the start
   // clearing, which would skew it on small maps) over the interior, sampled
@@ -623,7 +623,7 @@ OccupancyGrid generate_caves(const GridGeometry& geometry, std::uint64_t seed) {
   const int stride = std::max<int>(1, static_cast<int>(std::ceil(std::sqrt(g.cell_count() / 1.0e6))));
   std::vector<double> samples;
   for (int y = t; y < g.height - t; y += stride) {
-    field.row(y, row.data(), false);
+    field.row(y, row.data(), false, blend);
     for (int x = t; x < g.width - t; x += stride) samples.push_back(row[x]);
   }
   double threshold = 0.0;
@@ -635,11 +635,13 @@ OccupancyGrid generate_caves(const GridGeometry& geometry, std::uint64_t seed) {
   samples = {};
 
   // rock wherever the field rises above the threshold
-  for (int y = 0; y < g.height; ++y) {
-    field.row(y, row.data(), true);
+  for_rows(0, g.height, [&](int y) {
+    thread_local std::vector<double> values, scratch;
+    values.resize(static_cast<std::size_t>(g.width));
+    field.row(y, values.data(), true, scratch);
     std::uint8_t* out = &grid.cells()[static_cast<std::size_t>(y) * g.width];
-    for (int x = 0; x < g.width; ++x) out[x] = row[x] > threshold ? 1 : 0;
-  }
+    for (int x = 0; x < g.width; ++x) out[x] = values[x] > threshold ? 1 : 0;
+  });
   draw_boundary(grid, t);
 
   // the start square, clipped to the interior, and a seed cell at its centre
