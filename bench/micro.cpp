@@ -42,6 +42,29 @@ const std::vector<Pose>& poses() {
   return p;
 }
 
+// one scan from each of those poses, and their mean cells entered
+struct PoseScans {
+  std::vector<Scan> scans;
+  std::int64_t mean_cells = 0;
+};
+const PoseScans& pose_scans() {
+  static const PoseScans p = [] {
+    const World& w = caves();
+    PoseScans out;
+    out.scans.resize(poses().size());
+    std::vector<int> scratch;
+    const RandomStream r(1, 0, Purpose::range_noise);
+    std::int64_t cells = 0;
+    for (std::size_t k = 0; k < poses().size(); ++k) {
+      sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, poses()[k], r, r, 0, out.scans[k], scratch);
+      cells += static_cast<std::int64_t>(out.scans[k].cells.size());
+    }
+    out.mean_cells = cells / static_cast<std::int64_t>(poses().size());
+    return out;
+  }();
+  return p;
+}
+
 // one 35-beam scan; items = cells entered
 void BM_Scan(benchmark::State& state) {
   const World& w = caves();
@@ -60,8 +83,8 @@ void BM_Scan(benchmark::State& state) {
 BENCHMARK(BM_Scan);
 
 // one scan from inside a packed swarm: 400 robots at 0.3 m spacing (as the
-// scale scenarios start) on the open square map, each robot in turn; the
-// robot bodies within reach dominate
+// scale scenarios start) on the open square map, each robot in turn, so
+// a scan tries 105 bodies within reach on average (144 at most)
 void BM_ScanCrowd(benchmark::State& state) {
   static const World w = prepare_world(parse_scenario("", "micro", {"robots=1", "map=\"square\""}));
   std::vector<double> x, y;
@@ -89,45 +112,29 @@ BENCHMARK(BM_ScanCrowd);
 
 // integrating one scan into a local map that already knows the area
 void BM_Integrate(benchmark::State& state) {
-  const World& w = caves();
-  std::vector<Scan> scans(poses().size());
-  std::vector<int> scratch;
-  const RandomStream r(1, 0, Purpose::range_noise);
-  LocalMap map(w.grid.geometry());
-  std::int64_t cells = 0;
-  for (std::size_t k = 0; k < scans.size(); ++k) {
-    sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, poses()[k], r, r, 0, scans[k], scratch);
-    map.integrate(scans[k], nullptr);
-    cells += static_cast<std::int64_t>(scans[k].cells.size());
-  }
+  const PoseScans& p = pose_scans();
+  LocalMap map(caves().grid.geometry());
+  for (const Scan& scan : p.scans) map.integrate(scan, nullptr);
   std::size_t k = 0;
-  for (auto _ : state) map.integrate(scans[k++ % scans.size()], nullptr);
-  state.SetItemsProcessed(state.iterations() * cells / static_cast<std::int64_t>(scans.size()));
-  state.counters["cells"] = static_cast<double>(cells) / static_cast<double>(scans.size());
+  for (auto _ : state) map.integrate(p.scans[k++ % p.scans.size()], nullptr);
+  state.SetItemsProcessed(state.iterations() * p.mean_cells);
+  state.counters["cells"] = static_cast<double>(p.mean_cells);
 }
 BENCHMARK(BM_Integrate);
 
 // integrating one scan into an empty local map (every cell the beams enter
 // changes, and each change is recorded), as while a robot explores
 void BM_IntegrateNew(benchmark::State& state) {
-  const World& w = caves();
-  std::vector<Scan> scans(poses().size());
-  std::vector<int> scratch;
-  const RandomStream r(1, 0, Purpose::range_noise);
-  std::int64_t cells = 0;
-  for (std::size_t k = 0; k < scans.size(); ++k) {
-    sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, poses()[k], r, r, 0, scans[k], scratch);
-    cells += static_cast<std::int64_t>(scans[k].cells.size());
-  }
+  const PoseScans& p = pose_scans();
   std::vector<CellChange> changes;
   std::size_t k = 0;
   for (auto _ : state) {
-    LocalMap map(w.grid.geometry());
+    LocalMap map(caves().grid.geometry());
     changes.clear();
-    map.integrate(scans[k++ % scans.size()], &changes);
+    map.integrate(p.scans[k++ % p.scans.size()], &changes);
     benchmark::DoNotOptimize(changes.data());
   }
-  state.SetItemsProcessed(state.iterations() * cells / static_cast<std::int64_t>(scans.size()));
+  state.SetItemsProcessed(state.iterations() * p.mean_cells);
 }
 BENCHMARK(BM_IntegrateNew);
 

@@ -1,7 +1,7 @@
 #pragma once
 // Vectors of a few hundred megabytes (a 300 m world has 225 million cells)
 // cost more in page faults than in filling: the kernel maps and zeroes them
-// 4 KiB at a time. big_vector() asks for transparent huge pages (2 MiB)
+// 4 KiB at a time. reserve_big() asks for transparent huge pages (2 MiB)
 // before the first touch, where the kernel offers them on request; elsewhere
 // it is an ordinary vector. Contents and results are the same either way.
 
@@ -12,10 +12,10 @@
 
 namespace swarmex {
 
-/// A vector of n copies of value, backed by huge pages where available.
+/// Reserves room for n elements in the empty vector v and, for a large
+/// block, asks for huge pages before anything touches it.
 template <class T>
-[[nodiscard]] std::vector<T> big_vector(std::size_t n, const T& value) {
-  std::vector<T> v;
+void reserve_big(std::vector<T>& v, std::size_t n) {
   v.reserve(n);  // large blocks come straight from mmap, not yet touched
 #ifdef MADV_HUGEPAGE
   constexpr std::size_t kHuge = std::size_t{2} << 20;
@@ -27,6 +27,13 @@ template <class T>
     if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
   }
 #endif
+}
+
+/// A vector of n copies of value, backed by huge pages where available.
+template <class T>
+[[nodiscard]] std::vector<T> big_vector(std::size_t n, const T& value) {
+  std::vector<T> v;
+  reserve_big(v, n);
   v.assign(n, value);
   return v;
 }

@@ -29,8 +29,9 @@ std::vector<std::uint8_t> reachable_free_cells(const OccupancyGrid& grid,
                                                const std::vector<std::int32_t>& seeds) {
   const GridGeometry& g = grid.geometry();
   // 0 free, 1 wall, then 2 reached: a scanline fill from each seed
-  std::vector<std::uint8_t> reach = big_vector<std::uint8_t>(grid.cells().size(), 0);
-  std::copy(grid.cells().begin(), grid.cells().end(), reach.begin());
+  std::vector<std::uint8_t> reach;
+  reserve_big(reach, grid.cells().size());
+  reach.assign(grid.cells().begin(), grid.cells().end());
   for (std::int32_t s : seeds) {
     if (s >= 0 && s < g.cell_count()) flood_fill(reach, g, s, 0, 2, [](std::int32_t) {});
   }

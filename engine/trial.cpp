@@ -7,7 +7,6 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <memory>
 #include <numbers>
@@ -236,16 +235,18 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   // cache when its map takes it. Each task times its parts, and the loop's
   // wall time is split between the phases in that proportion.
   std::vector<std::array<double, kPhaseCount>> part_s;
-  auto fused = [&](std::initializer_list<std::pair<int, std::function<void(int)>>> parts, int nd) {
+  auto fused = [&](int nd, const auto& phases, auto&... steps) {
     part_s.assign(static_cast<std::size_t>(nd), {});
     for_each_index(nd, grain, [&](int d) {
       auto t0 = Clock::now();
-      for (const auto& [phase, f] : parts) {
-        f(d);
+      std::size_t p = 0;
+      auto run = [&](auto& step) {
+        step(d);
         const auto t1 = Clock::now();
-        part_s[d][phase] += std::chrono::duration<double>(t1 - t0).count();
+        part_s[d][phases[p++]] += std::chrono::duration<double>(t1 - t0).count();
         t0 = t1;
-      }
+      };
+      (run(steps), ...);
     });
     const double wall = elapsed();
     std::array<double, kPhaseCount> sum{};
@@ -255,7 +256,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     }
     for (double v : sum) total += v;
     if (total <= 0) {
-      prof.seconds[parts.begin()->first] += wall;
+      prof.seconds[phases[0]] += wall;
       return;
     }
     for (int p = 0; p < kPhaseCount; ++p) prof.seconds[p] += wall * sum[p] / total;
@@ -291,7 +292,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     auto integrate = [&](int d) {
       const int i = s.due[d];
       s.changes[i].clear();
-      s.maps[i].integrate(s.scans[i], &s.changes[i]);
+      s.map_of(i).integrate(s.scans[i], &s.changes[i]);
     };
     // control: forces -> command, and the next jittered control time
     auto control = [&](int d) {
@@ -349,18 +350,16 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       double map_s = 0;
       produce_consume_in_order(nd, sense, [&](int d) {
         const auto t0 = Clock::now();
-        const int i = s.due[d];
-        s.changes[i].clear();
-        s.maps[0].integrate(s.scans[i], &s.changes[i]);
+        integrate(d);
         map_s += std::chrono::duration<double>(Clock::now() - t0).count();
       });
       lap(kSense);
       prof.seconds[kSense] -= map_s;
       prof.seconds[kMap] += map_s;
     } else if (sharing == SharingMode::range) {
-      fused({{kSense, sense}, {kMap, integrate}}, nd);
+      fused(nd, std::array{kSense, kMap}, sense, integrate);
     } else {
-      fused({{kSense, sense}, {kMap, integrate}, {kControl, control}}, nd);
+      fused(nd, std::array{kSense, kMap, kControl}, sense, integrate, control);
     }
 
     // share: receivers join what their neighbours knew at the phase's start
@@ -383,7 +382,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
         // a first contact can copy a whole map: do not keep that much buffer
         if (s.shared[i].capacity() > kBufferKeep) std::vector<TileUpdate>().swap(s.shared[i]);
       };
-      fused({{kShare, install}, {kControl, control}}, nd);
+      fused(nd, std::array{kShare, kControl}, install, control);
     } else if (sharing == SharingMode::global) {
       for (int i : s.due) {
         s.share[i].messages += 1;

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "engine/error.h"
+#include "engine/parallel.h"
 
 using namespace swarmex;
 
@@ -164,4 +165,28 @@ TEST_CASE("two robots driving into each other both stall", "[trial][collisions]"
   const double gap = r.final_poses[1].x - r.final_poses[0].x;
   CHECK(gap >= 0.12);         // never overlapping
   CHECK(gap < 0.12 + 0.03);   // stopped on contact
+}
+
+TEST_CASE("the profile gives every phase its time, fused loops included, within the trial's wall time",
+          "[trial][profile]") {
+  for (const char* mode : {"none", "range", "global"}) {
+    INFO(mode);
+    const World w = world_of({"robots=40", "controller=\"vf-frontier\"", "time_limit_s=10",
+                              std::string("sharing.mode=\"") + mode + "\""});
+    TrialOptions opt;
+    opt.grain = 1;  // force parallel loops
+    const TrialResult r = with_threads(2, [&] { return run_trial(w, 1, opt); });
+    const auto& s = r.profile.seconds;
+    double sum = 0;
+    for (double v : s) {
+      CHECK(v >= 0.0);
+      sum += v;
+    }
+    // sense, map and control run fused without sharing: each still gets a share
+    CHECK(s[kSense] > 0.0);
+    CHECK(s[kMap] > 0.0);
+    CHECK(s[kControl] > 0.0);
+    if (std::string(mode) == "range") CHECK(s[kShare] > 0.0);
+    CHECK(sum <= r.wall_seconds * 1.0001 + 1e-6);
+  }
 }
