@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <utility>
 
+#include "engine/slab_pool.h"
 #include "engine/types.h"
 
 namespace swarmex {
@@ -53,6 +54,10 @@ struct Tile {
         rows(o.rows) {}
   Tile& operator=(const Tile&) = delete;
 
+  // tiles come from a pool of huge-page chunks (engine/slab_pool.h)
+  static void* operator new(std::size_t);
+  static void operator delete(void* p) noexcept;
+
   [[nodiscard]] std::uint8_t get(int col, int row) const {
     return static_cast<std::uint8_t>((rows[row] >> (2 * col)) & 3u);
   }
@@ -79,6 +84,10 @@ struct Tile {
     }
   }
 };
+
+using TilePool = SlabPool<(sizeof(Tile) + 15) / 16 * 16>;
+inline void* Tile::operator new(std::size_t) { return TilePool::allocate(); }
+inline void Tile::operator delete(void* p) noexcept { TilePool::deallocate(p); }
 
 /// Cell-wise maximum of two rows (the join UNKNOWN < FRONTIER < FREE < WALL
 /// is the maximum of the 2-bit codes).

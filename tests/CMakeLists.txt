@@ -16,6 +16,7 @@ add_executable(swarmex_tests
   engine/scale_test.cpp
   engine/golden_test.cpp
   engine/spatial_index_test.cpp
+  engine/slab_pool_test.cpp
   e2e/study_cli_test.cpp
   e2e/report_cli_test.cpp
   sensors/range_sensor_test.cpp
