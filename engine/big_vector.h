@@ -4,10 +4,16 @@
 // 4 KiB at a time. reserve_big() asks for transparent huge pages (2 MiB)
 // before the first touch, where the kernel offers them on request; elsewhere
 // it is an ordinary vector. Contents and results are the same either way.
+// ZeroedArray goes one step further for arrays that start all zero: it
+// never writes them, so the pages a run never touches cost nothing at all.
 
 #include <sys/mman.h>
 
+#include <cstddef>
 #include <cstdint>
+#include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace swarmex {
@@ -37,5 +43,43 @@ template <class T>
   v.assign(n, value);
   return v;
 }
+
+/// n zeros of a trivial type, mapped straight from the kernel (whose fresh
+/// pages read as zero) and backed by huge pages where available; a page is
+/// only made when something first touches it.
+template <class T>
+class ZeroedArray {
+  static_assert(std::is_trivially_copyable_v<T> && std::is_trivially_destructible_v<T>);
+
+ public:
+  ZeroedArray() = default;
+  explicit ZeroedArray(std::size_t n) : n_(n) {
+    if (n == 0) return;
+    void* p = mmap(nullptr, bytes(), PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+    madvise(p, bytes(), MADV_HUGEPAGE);
+#endif
+    p_ = static_cast<T*>(p);
+  }
+  ZeroedArray(ZeroedArray&& o) noexcept : p_(std::exchange(o.p_, nullptr)), n_(std::exchange(o.n_, 0)) {}
+  ZeroedArray& operator=(ZeroedArray o) noexcept {
+    std::swap(p_, o.p_);
+    std::swap(n_, o.n_);
+    return *this;
+  }
+  ~ZeroedArray() {
+    if (p_ != nullptr) munmap(p_, bytes());
+  }
+
+  [[nodiscard]] T& operator[](std::size_t i) { return p_[i]; }
+  [[nodiscard]] const T& operator[](std::size_t i) const { return p_[i]; }
+  [[nodiscard]] std::size_t size() const { return n_; }
+
+ private:
+  [[nodiscard]] std::size_t bytes() const { return n_ * sizeof(T); }
+  T* p_ = nullptr;
+  std::size_t n_ = 0;
+};
 
 }  // namespace swarmex

@@ -3,8 +3,8 @@
 // knows as FREE or FRONTIER. The join shows a cell FREE/FRONTIER when some
 // map knows it and none holds it WALL. Known-ness only ever spreads from a
 // robot's own scan (a merge copies what another map knew already, and no
-// cell becomes UNKNOWN again), so one flag a cell records it; WALL can come
-// and go, so a count a cell says how many maps hold it.
+// cell becomes UNKNOWN again); WALL can come and go, so one 16-bit state a
+// cell records both: whether some map knows it, and how many hold it WALL.
 
 #include <cstdint>
 #include <vector>
@@ -17,30 +17,30 @@ namespace swarmex {
 class SwarmCoverage {
  public:
   explicit SwarmCoverage(const std::vector<std::uint8_t>& reachable)
-      : reachable_(&reachable),
-        wall_(big_vector<std::uint16_t>(reachable.size(), 0)),
-        known_(big_vector<std::uint8_t>(reachable.size(), 0)) {}
+      : reachable_(&reachable), state_(reachable.size()) {}
 
   /// One map's cell changed. Every change of a scan must come here, and of
   /// a merge at least every cell that became WALL.
   void update(const CellChange& c) {
     if (!(*reachable_)[c.cell]) return;
-    const bool was = covered(c.cell);
-    wall_[c.cell] += static_cast<std::int32_t>(c.after == kWall) - static_cast<std::int32_t>(c.before == kWall);
-    if (c.after != kUnknown) known_[c.cell] = 1;
-    covered_ += static_cast<std::int64_t>(covered(c.cell)) - static_cast<std::int64_t>(was);
+    std::uint16_t& s = state_[c.cell];
+    const bool was = s == kCovered;
+    if (s == 0 && c.after != kUnknown) s = 1;
+    s = static_cast<std::uint16_t>(s + (c.after == kWall) - (c.before == kWall));
+    covered_ += static_cast<std::int64_t>(s == kCovered) - static_cast<std::int64_t>(was);
   }
-  [[nodiscard]] std::size_t memory_bytes() const { return wall_.size() * (sizeof(std::uint16_t) + 1); }
+  [[nodiscard]] std::size_t memory_bytes() const { return state_.size() * sizeof(std::uint16_t); }
 
   /// Reachable cells the swarm's joined map knows as FREE or FRONTIER.
   [[nodiscard]] std::int64_t covered() const { return covered_; }
 
  private:
-  [[nodiscard]] bool covered(std::int32_t cell) const { return wall_[cell] == 0 && known_[cell] != 0; }
+  // a cell's state: 0 while no map knows it, else 1 + the maps holding it
+  // WALL (at most 65,534 robots, which the scenario's limit keeps)
+  static constexpr std::uint16_t kCovered = 1;
 
   const std::vector<std::uint8_t>* reachable_;
-  std::vector<std::uint16_t> wall_;  // (cells) maps holding the cell WALL (robots <= 65535)
-  std::vector<std::uint8_t> known_;  // (cells) some map knows the cell
+  ZeroedArray<std::uint16_t> state_;  // (cells)
   std::int64_t covered_ = 0;
 };
 

@@ -43,7 +43,7 @@ const std::vector<KeyDef>& key_table() {
       {"world_size_m", WorldSize{}, 0.2, 1e5, false,
        "world size in metres: a number (square) or [width, height]; a PNG is stretched to it"},
       {"resolution_m", &Spec::resolution_m, 0.001, 1.0, false, "grid cell edge length"},
-      {"robots", &Spec::robots, 1, 65535, false, "swarm size"},
+      {"robots", &Spec::robots, 1, 65534, false, "swarm size"},
       {"controller", &Spec::controller, 0, 0, false,
        "vf (virtual forces) or vf-frontier (virtual forces with frontier attraction)",
        {"vf", "vf-frontier"}},
