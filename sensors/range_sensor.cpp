@@ -11,6 +11,8 @@ namespace swarmex::sensors {
 namespace {
 // per thread: the nearest robot hit on each beam of the scan in progress
 thread_local std::vector<double> t_robot_;
+// per thread: the cells of the beam being walked
+thread_local std::vector<ScanCell> t_cells_;
 
 // atan2 to within 0.0038 rad (a rational approximation): only used to pick
 // candidate beams, with a margin above its error, never for a result
@@ -79,8 +81,10 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
   const BeamFan& fan = model.fan;
   const double max_range = fan.range_m;
   const GridGeometry& g = grid.geometry();
-  const std::vector<std::uint8_t>& wall = grid.cells();
+  const std::uint8_t* wall = grid.cells().data();
   out.reset(fan.size());
+  // a beam of length L enters at most (|dx| + |dy|) L / res + 2 cells
+  t_cells_.resize(static_cast<std::size_t>(2.0 * max_range / g.resolution_m) + 4);
   // robots whose body can meet a beam
   neighbours.clear();
   if (bodies.index != nullptr) {
@@ -125,15 +129,14 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
     const double t_robot = t_robot_[k];
     const double limit = std::min(max_range, t_robot);
     // walk the ground truth to the first wall, keeping the cells entered
+    // (into a buffer of the beam's largest cell count: no capacity checks
+    // in the walk)
     const std::size_t first = out.cells.size();
+    ScanCell* w = t_cells_.data();
     double d = limit;
     bool wall_hit = false;
     traverse_ray(g, pose.x, pose.y, dx, dy, limit, [&](std::int32_t cell, double t, int ix, int iy) {
-      if (cell < 0) {
-        out.cells.push_back(ScanCell{});
-      } else {
-        out.cells.push_back(ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)});
-      }
+      *w++ = cell < 0 ? ScanCell{} : ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)};
       if (cell < 0 || wall[cell] != 0) {
         d = t;
         wall_hit = true;
@@ -141,6 +144,7 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
       }
       return true;
     });
+    out.cells.insert(out.cells.end(), t_cells_.data(), w);
     std::uint8_t kind = wall_hit ? kHitWall : (t_robot <= max_range ? kHitRobot : kHitNone);
     // noise perturbs returns; a beam that met nothing stays a no-return
     if (model.noise_sigma_m > 0.0 && kind != kHitNone) {
