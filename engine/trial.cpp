@@ -394,11 +394,19 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     }
 
     // observe: coverage from every map change, settling, trace, stop rules
-    for (int i : s.due) {
-      for (const CellChange& c : s.changes[i]) coverage_count.update(c);
-      prof.cells_traversed += static_cast<std::int64_t>(s.scans[i].cells.size());
+    // in parallel, except with the global map: its changes are spread over
+    // every robot's list, and a map's changes must come in their order
+    std::atomic<std::int64_t> newly_covered{0}, cells_traversed{0};
+    for_each_index(nd, sharing == SharingMode::global ? nd : grain, [&](int d) {
+      const int i = s.due[d];
+      std::int64_t delta = 0;
+      for (const CellChange& c : s.changes[i]) delta += coverage_count.update(c);
+      newly_covered.fetch_add(delta, std::memory_order_relaxed);
+      cells_traversed.fetch_add(static_cast<std::int64_t>(s.scans[i].cells.size()), std::memory_order_relaxed);
       if (s.changes[i].capacity() > kBufferKeep) std::vector<CellChange>().swap(s.changes[i]);
-    }
+    });
+    coverage_count.add_covered(newly_covered.load());
+    prof.cells_traversed += cells_traversed.load();
     prof.scans += nd;
     const std::int64_t covered = coverage_count.covered();
     const double coverage = static_cast<double>(covered) / reach_free;

@@ -17,6 +17,7 @@ add_executable(swarmex_tests
   engine/golden_test.cpp
   engine/spatial_index_test.cpp
   engine/slab_pool_test.cpp
+  engine/coverage_test.cpp
   e2e/study_cli_test.cpp
   e2e/report_cli_test.cpp
   sensors/range_sensor_test.cpp
