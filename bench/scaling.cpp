@@ -90,7 +90,17 @@ int main(int argc, char** argv) {
   std::vector<std::string> rows_arg = {"100", "1000", "10000"};
   std::vector<std::string> sharings = {"range", "global", "none"};
   std::vector<std::string> threads_arg = {"1", "2"};
-  for (int a = 1; a + 1 < argc; a += 2) {
+  constexpr const char* kUsage =
+      "usage: scaling [--seconds S] [--rows 100,1000,10000] [--sharing range,global,none] "
+      "[--threads 1,2]\n";
+  for (int a = 1; a < argc; a += 2) {
+    const bool known = !std::strcmp(argv[a], "--seconds") || !std::strcmp(argv[a], "--rows") ||
+                       !std::strcmp(argv[a], "--sharing") || !std::strcmp(argv[a], "--threads");
+    if (!known || a + 1 >= argc) {
+      // the full suite runs for most of an hour: never start it by mistake
+      std::fputs(kUsage, !std::strcmp(argv[a], "--help") ? stdout : stderr);
+      return !std::strcmp(argv[a], "--help") ? 0 : 2;
+    }
     if (!std::strcmp(argv[a], "--seconds")) seconds = std::atof(argv[a + 1]);
     if (!std::strcmp(argv[a], "--rows")) rows_arg = split(argv[a + 1]);
     if (!std::strcmp(argv[a], "--sharing")) sharings = split(argv[a + 1]);
