@@ -36,7 +36,11 @@ Eigen::Vector2d frontier_force(const ControlInput& in, const ForceParams& p) {
   auto cell = [&](double fx, double fy) {
     add_inverse_square(in.pose.x, in.pose.y, fx, fy, -p.q_frontier, p.radius_m, f);
   };
-  if (p.frontier_far_m <= 0.0) {
+  if (p.frontier_far_m <= 0.0 && in.frontiers != nullptr) {
+    // the same cells in the same order as walking the map: the same sum
+    const FrontierCentres& c = *in.frontiers;
+    for (std::size_t j = 0; j < c.x.size(); ++j) cell(c.x[j], c.y[j]);
+  } else if (p.frontier_far_m <= 0.0) {
     in.map->for_each_frontier(cell);
   } else {
     in.map->for_each_frontier_near_far(in.pose.x, in.pose.y, p.frontier_far_m, cell,

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "agents/local_map.h"
 #include "engine/beams.h"
@@ -34,12 +35,28 @@ struct MotionParams {
 };
 
 /// Everything a controller may read at a control step.
+/// The centres of a map's FRONTIER cells, in LocalMap::for_each_frontier's
+/// order: for a map that many robots read in one step (the global map), so
+/// that each of them sums over two arrays instead of walking the tiles.
+struct FrontierCentres {
+  std::vector<double> x, y;
+  void collect(const LocalMap& map) {
+    x.clear();
+    y.clear();
+    map.for_each_frontier([&](double cx, double cy) {
+      x.push_back(cx);
+      y.push_back(cy);
+    });
+  }
+};
+
 struct ControlInput {
   Pose pose;
   const BeamFan* fan = nullptr;
   const double* range_m = nullptr;  // (beams)
   const std::uint8_t* hit = nullptr;  // (beams)
   const LocalMap* map = nullptr;
+  const FrontierCentres* frontiers = nullptr;  // map's, where collected
   const double* neighbour_x = nullptr;  // (neighbours) other robots within range, id order
   const double* neighbour_y = nullptr;
   int neighbours = 0;

@@ -179,6 +179,27 @@ void BM_FrontierForce(benchmark::State& state) {
 }
 BENCHMARK(BM_FrontierForce)->Arg(100)->Arg(1000)->Arg(10000);
 
+// the same sum from the list of the cells' centres (as with the global map,
+// which lists them once a step for all robots)
+void BM_FrontierForceListed(benchmark::State& state) {
+  const GridGeometry g{500, 500, 0.02};
+  LocalMap map(g);
+  std::mt19937 rng(2);
+  std::vector<CellUpdate> ups;
+  for (int k = 0; k < state.range(0); ++k) ups.push_back({static_cast<std::int32_t>(rng() % g.cell_count()), kFrontier});
+  map.apply(ups.data(), ups.size(), nullptr);
+  agents::FrontierCentres centres;
+  centres.collect(map);
+  agents::ControlInput in;
+  in.pose = {5, 5, 0};
+  in.map = &map;
+  in.frontiers = &centres;
+  const agents::ForceParams p;
+  for (auto _ : state) benchmark::DoNotOptimize(agents::frontier_force(in, p));
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(centres.x.size()));
+}
+BENCHMARK(BM_FrontierForceListed)->Arg(10000);
+
 }  // namespace
 
 BENCHMARK_MAIN();

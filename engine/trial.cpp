@@ -160,6 +160,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   const int move_grain = options.grain > 0 ? options.grain : 512;
 
   std::unique_ptr<agents::Controller> controller;
+  agents::FrontierCentres global_frontiers;  // with the global map, this step's
   if (spec.controller_kind() == ControllerKind::vf) {
     controller = std::make_unique<agents::VirtualForces>(world.forces, world.motion);
   } else {
@@ -326,6 +327,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       in.range_m = s.scans[i].range_m.data();
       in.hit = s.scans[i].hit.data();
       in.map = &s.map_of(i);
+      if (sharing == SharingMode::global) in.frontiers = &global_frontiers;
       in.neighbour_x = bx;
       in.neighbour_y = by;
       in.neighbours = static_cast<int>(nb.size());
@@ -389,6 +391,8 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
         s.share[i].bytes += comms::global_upload_bytes(s.beams);
       }
       lap(kShare);
+      // every robot sums over the one map's frontier: list its cells once
+      if (controller->uses_map() && world.forces.frontier_far_m <= 0.0) global_frontiers.collect(s.map_of(0));
       for_each_index(nd, grain, control);
       lap(kControl);
     }

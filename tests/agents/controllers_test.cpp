@@ -123,3 +123,31 @@ TEST_CASE("far frontier tiles pull as their centroid; near ones and the default 
   CHECK(got.x() == Approx(want.x()).epsilon(1e-12));
   CHECK(got.y() == Approx(want.y()).epsilon(1e-12));
 }
+
+TEST_CASE("the frontier force from a map's listed centres equals walking its tiles, bit for bit",
+          "[controllers]") {
+  const GridGeometry g{300, 200, 0.02};
+  LocalMap map(g);
+  std::mt19937 rng(8);
+  std::vector<CellUpdate> ups;
+  for (int k = 0; k < 3000; ++k) {
+    ups.push_back({static_cast<std::int32_t>(rng() % g.cell_count()),
+                   static_cast<std::uint8_t>(k % 3 == 0 ? kFree : kFrontier)});
+  }
+  map.apply(ups.data(), ups.size(), nullptr);
+  FrontierCentres centres;
+  centres.collect(map);
+  REQUIRE(static_cast<std::int64_t>(centres.x.size()) == map.frontier_count());
+  const ForceParams p;
+  for (const Pose pose : {Pose{1.0, 1.0, 0.0}, Pose{5.5, 3.2, 1.0}, Pose{0.01, 3.99, -2.0}}) {
+    ControlInput walked;
+    walked.pose = pose;
+    walked.map = &map;
+    ControlInput listed = walked;
+    listed.frontiers = &centres;
+    const Eigen::Vector2d a = frontier_force(walked, p), b = frontier_force(listed, p);
+    CHECK(a.x() == b.x());
+    CHECK(a.y() == b.y());
+    CHECK(a.norm() > 0.0);
+  }
+}
