@@ -31,6 +31,7 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 
 # core: grid, raycast, random streams, scenario spec, spatial index
+set_source_files_properties(agents/controllers.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 add_library(swarmex_core STATIC
   engine/grid.cpp
   engine/scenario.cpp

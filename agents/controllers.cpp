@@ -1,5 +1,6 @@
 #include "agents/controllers.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace swarmex::agents {
@@ -31,23 +32,56 @@ Eigen::Vector2d robot_force(const ControlInput& in, const ForceParams& p) {
   return f;
 }
 
+namespace {
+
+constexpr std::size_t kPullBatch = 256;
+
+// add_inverse_square for n cells at (cx[j], cy[j]), in order: the terms of a
+// batch first, two at a time (this loop vectorises: the file is built
+// without errno and trapping maths, which change no value), then added one
+// by one, so the sum has the same bits as adding each term as it comes. A
+// cell at the robot's centre adds +0.0, which changes nothing: a sum that
+// starts at +0.0 never reaches -0.0.
+void add_pulls(double x, double y, const double* cx, const double* cy, std::size_t n, double q,
+               double radius, Eigen::Vector2d& f) {
+  double tx[kPullBatch], ty[kPullBatch];
+  for (std::size_t b = 0; b < n; b += kPullBatch) {
+    const std::size_t m = std::min(kPullBatch, n - b);
+    for (std::size_t j = 0; j < m; ++j) {
+      const double dx = x - cx[b + j];
+      const double dy = y - cy[b + j];
+      const double d2 = dx * dx + dy * dy;
+      const double d = std::sqrt(d2);
+      const double dc = d < radius ? radius : d;
+      const double s = q / (dc * dc * d);
+      tx[j] = d2 > 0.0 ? s * dx : 0.0;
+      ty[j] = d2 > 0.0 ? s * dy : 0.0;
+    }
+    for (std::size_t j = 0; j < m; ++j) {
+      f.x() += tx[j];
+      f.y() += ty[j];
+    }
+  }
+}
+
+}  // namespace
+
 Eigen::Vector2d frontier_force(const ControlInput& in, const ForceParams& p) {
   Eigen::Vector2d f = Eigen::Vector2d::Zero();
-  auto cell = [&](double fx, double fy) {
-    add_inverse_square(in.pose.x, in.pose.y, fx, fy, -p.q_frontier, p.radius_m, f);
-  };
-  if (p.frontier_far_m <= 0.0 && in.frontiers != nullptr) {
+  const double x = in.pose.x, y = in.pose.y, q = -p.q_frontier;
+  if (p.frontier_far_m > 0.0) {
+    in.map->for_each_frontier_near_far(
+        x, y, p.frontier_far_m,
+        [&](double cx, double cy) { add_inverse_square(x, y, cx, cy, q, p.radius_m, f); },
+        [&](double cx, double cy, int n) { add_inverse_square(x, y, cx, cy, q * n, p.radius_m, f); });
+  } else if (in.frontiers != nullptr) {
     // the same cells in the same order as walking the map: the same sum
-    const FrontierCentres& c = *in.frontiers;
-    for (std::size_t j = 0; j < c.x.size(); ++j) cell(c.x[j], c.y[j]);
-  } else if (p.frontier_far_m <= 0.0) {
-    in.map->for_each_frontier(cell);
+    add_pulls(x, y, in.frontiers->x.data(), in.frontiers->y.data(), in.frontiers->x.size(), q,
+              p.radius_m, f);
   } else {
-    in.map->for_each_frontier_near_far(in.pose.x, in.pose.y, p.frontier_far_m, cell,
-                                       [&](double cx, double cy, int n) {
-                                         add_inverse_square(in.pose.x, in.pose.y, cx, cy,
-                                                            -p.q_frontier * n, p.radius_m, f);
-                                       });
+    // (gathering the cells into batches for add_pulls was measured slower
+    // here: the walk, not the arithmetic, bounds a robot's own map)
+    in.map->for_each_frontier([&](double cx, double cy) { add_inverse_square(x, y, cx, cy, q, p.radius_m, f); });
   }
   return f;
 }
