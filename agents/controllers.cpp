@@ -37,10 +37,11 @@ namespace {
 constexpr std::size_t kPullBatch = 256;
 
 // add_inverse_square for n cells at (cx[j], cy[j]), in order: the terms of a
-// batch first, two at a time (this loop vectorises: the file is built
-// without errno and trapping maths, which change no value), then added one
-// by one, so the sum has the same bits as adding each term as it comes. A
-// cell at the robot's centre adds +0.0, which changes nothing: a sum that
+// batch first, two at a time, then added one by one, so the sum has the
+// same bits as adding each term as it comes. (The first loop vectorises
+// only because this file is built without errno and trapping maths, which
+// change no value; with trapping maths GCC keeps its selects as branches.)
+// A cell at the robot's centre adds +0.0, which changes nothing: a sum that
 // starts at +0.0 never reaches -0.0.
 void add_pulls(double x, double y, const double* cx, const double* cy, std::size_t n, double q,
                double radius, Eigen::Vector2d& f) {
@@ -51,9 +52,7 @@ void add_pulls(double x, double y, const double* cx, const double* cy, std::size
       const double dx = x - cx[b + j];
       const double dy = y - cy[b + j];
       const double d2 = dx * dx + dy * dy;
-      const double d = std::sqrt(d2);
-      const double dc = d < radius ? radius : d;
-      const double s = q / (dc * dc * d);
+      const double s = inverse_square_scale(d2, q, radius);
       tx[j] = d2 > 0.0 ? s * dx : 0.0;
       ty[j] = d2 > 0.0 ? s * dy : 0.0;
     }

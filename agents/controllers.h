@@ -64,15 +64,19 @@ struct ControlInput {
 
 /// Force of magnitude q / d^2 (d clamped below at `radius`) pushing away from
 /// (px, py) when q > 0 seen from (x, y); pulling towards it when q < 0.
+/// The factor s of that force, s * (dx, dy), at squared distance d2 > 0.
+[[nodiscard]] inline double inverse_square_scale(double d2, double q, double radius) {
+  const double d = std::sqrt(d2);
+  const double dc = d < radius ? radius : d;
+  return q / (dc * dc * d);
+}
 inline void add_inverse_square(double x, double y, double px, double py, double q,
                                double radius, Eigen::Vector2d& f) {
   const double dx = x - px;
   const double dy = y - py;
   const double d2 = dx * dx + dy * dy;
   if (d2 <= 0.0) return;  // no direction
-  const double d = std::sqrt(d2);
-  const double dc = d < radius ? radius : d;
-  const double s = q / (dc * dc * d);
+  const double s = inverse_square_scale(d2, q, radius);
   f.x() += s * dx;
   f.y() += s * dy;
 }

@@ -101,7 +101,13 @@ int main(int argc, char** argv) {
       std::fputs(kUsage, !std::strcmp(argv[a], "--help") ? stdout : stderr);
       return !std::strcmp(argv[a], "--help") ? 0 : 2;
     }
-    if (!std::strcmp(argv[a], "--seconds")) seconds = std::atof(argv[a + 1]);
+    if (!std::strcmp(argv[a], "--seconds")) {
+      seconds = std::atof(argv[a + 1]);
+      if (!(seconds > 0)) {
+        std::fprintf(stderr, "--seconds: a positive number of simulated seconds, not '%s'\n", argv[a + 1]);
+        return 2;
+      }
+    }
     if (!std::strcmp(argv[a], "--rows")) rows_arg = split(argv[a + 1]);
     if (!std::strcmp(argv[a], "--sharing")) sharings = split(argv[a + 1]);
     if (!std::strcmp(argv[a], "--threads")) threads_arg = split(argv[a + 1]);

@@ -44,6 +44,17 @@ template <class T>
   return v;
 }
 
+/// `bytes` of fresh pages from the kernel (they read as zero), with huge
+/// pages asked for where available; throws std::bad_alloc when refused.
+[[nodiscard]] inline void* map_zeroed(std::size_t bytes) {
+  void* p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (p == MAP_FAILED) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+  madvise(p, bytes, MADV_HUGEPAGE);
+#endif
+  return p;
+}
+
 /// n zeros of a trivial type, mapped straight from the kernel (whose fresh
 /// pages read as zero) and backed by huge pages where available; a page is
 /// only made when something first touches it.
@@ -54,13 +65,7 @@ class ZeroedArray {
  public:
   ZeroedArray() = default;
   explicit ZeroedArray(std::size_t n) : n_(n) {
-    if (n == 0) return;
-    void* p = mmap(nullptr, bytes(), PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-    if (p == MAP_FAILED) throw std::bad_alloc();
-#ifdef MADV_HUGEPAGE
-    madvise(p, bytes(), MADV_HUGEPAGE);
-#endif
-    p_ = static_cast<T*>(p);
+    if (n > 0) p_ = static_cast<T*>(map_zeroed(bytes()));
   }
   ZeroedArray(ZeroedArray&& o) noexcept : p_(std::exchange(o.p_, nullptr)), n_(std::exchange(o.n_, 0)) {}
   ZeroedArray& operator=(ZeroedArray o) noexcept {

@@ -392,7 +392,9 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       }
       lap(kShare);
       // every robot sums over the one map's frontier: list its cells once
-      if (controller->uses_map() && world.forces.frontier_far_m <= 0.0) global_frontiers.collect(s.map_of(0));
+      if (nd > 0 && controller->uses_map() && world.forces.frontier_far_m <= 0.0) {
+        global_frontiers.collect(s.map_of(0));
+      }
       for_each_index(nd, grain, control);
       lap(kControl);
     }

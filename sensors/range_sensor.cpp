@@ -83,7 +83,7 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
   const GridGeometry& g = grid.geometry();
   const std::uint8_t* wall = grid.cells().data();
   out.reset(fan.size());
-  // a beam of length L enters at most (|dx| + |dy|) L / res + 2 cells
+  // a beam of length L enters at most (|dx| + |dy|) L / res + 3 cells
   t_cells_.resize(static_cast<std::size_t>(2.0 * max_range / g.resolution_m) + 4);
   // robots whose body can meet a beam
   neighbours.clear();

@@ -134,12 +134,15 @@ TEST_CASE("the frontier force from a map's listed centres equals walking its til
     ups.push_back({static_cast<std::int32_t>(rng() % g.cell_count()),
                    static_cast<std::uint8_t>(k % 3 == 0 ? kFree : kFrontier)});
   }
+  // and one frontier cell under a robot's centre: it pulls nowhere
+  ups.push_back({g.index(100, 50), kFrontier});
   map.apply(ups.data(), ups.size(), nullptr);
   FrontierCentres centres;
   centres.collect(map);
   REQUIRE(static_cast<std::int64_t>(centres.x.size()) == map.frontier_count());
   const ForceParams p;
-  for (const Pose pose : {Pose{1.0, 1.0, 0.0}, Pose{5.5, 3.2, 1.0}, Pose{0.01, 3.99, -2.0}}) {
+  for (const Pose pose : {Pose{1.0, 1.0, 0.0}, Pose{5.5, 3.2, 1.0}, Pose{0.01, 3.99, -2.0},
+                          Pose{g.center_x(100), g.center_y(50), 0.5}}) {
     ControlInput walked;
     walked.pose = pose;
     walked.map = &map;
@@ -148,6 +151,8 @@ TEST_CASE("the frontier force from a map's listed centres equals walking its til
     const Eigen::Vector2d a = frontier_force(walked, p), b = frontier_force(listed, p);
     CHECK(a.x() == b.x());
     CHECK(a.y() == b.y());
+    CHECK(std::signbit(a.x()) == std::signbit(b.x()));
+    CHECK(std::signbit(a.y()) == std::signbit(b.y()));
     CHECK(a.norm() > 0.0);
   }
 }

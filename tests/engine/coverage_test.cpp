@@ -1,5 +1,6 @@
 #include "engine/coverage.h"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <random>
 #include <thread>
@@ -47,6 +48,17 @@ TEST_CASE("coverage counts equal the joined maps' coverage, updated by several t
                                                       : static_cast<std::uint8_t>(before == kWall ? kFree : kWall);
         state[m][c] = after;
         changes[m].push_back({c, before, after});
+      }
+      // merges from other maps, as range sharing installs them: a cell a
+      // map learns from another changes silently, except to WALL
+      for (int k = 0; k < 30; ++k) {
+        const int c = k < 3 ? k : static_cast<int>(rng() % cells);
+        const int from = static_cast<int>(rng() % maps);
+        const std::uint8_t before = state[m][c];
+        const std::uint8_t joined = std::max(before, state[from][c]);
+        if (joined == before) continue;
+        state[m][c] = joined;
+        if (joined == kWall) changes[m].push_back({c, before, kWall});
       }
     }
     std::vector<std::int64_t> delta(2, 0);
