@@ -160,12 +160,12 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   const int move_grain = options.grain > 0 ? options.grain : 512;
 
   std::unique_ptr<agents::Controller> controller;
-  agents::FrontierCentres global_frontiers;  // with the global map, this step's
   if (spec.controller_kind() == ControllerKind::vf) {
     controller = std::make_unique<agents::VirtualForces>(world.forces, world.motion);
   } else {
     controller = std::make_unique<agents::FrontierForces>(world.forces, world.motion);
   }
+  agents::FrontierCentres global_frontiers;  // with the global map: its frontier this step
 
   State s;
   s.n = static_cast<int>(spec.robots);
