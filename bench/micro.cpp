@@ -162,26 +162,10 @@ void BM_JoinTile(benchmark::State& state) {
 }
 BENCHMARK(BM_JoinTile);
 
-// the attraction of N frontier cells
-void BM_FrontierForce(benchmark::State& state) {
-  const GridGeometry g{500, 500, 0.02};
-  LocalMap map(g);
-  std::mt19937 rng(2);
-  std::vector<CellUpdate> ups;
-  for (int k = 0; k < state.range(0); ++k) ups.push_back({static_cast<std::int32_t>(rng() % g.cell_count()), kFrontier});
-  map.apply(ups.data(), ups.size(), nullptr);
-  agents::ControlInput in;
-  in.pose = {5, 5, 0};
-  in.map = &map;
-  const agents::ForceParams p;
-  for (auto _ : state) benchmark::DoNotOptimize(agents::frontier_force(in, p));
-  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(map.frontier_count()));
-}
-BENCHMARK(BM_FrontierForce)->Arg(100)->Arg(1000)->Arg(10000);
-
-// the same sum from the list of the cells' centres (as with the global map,
-// which lists them once a step for all robots)
-void BM_FrontierForceListed(benchmark::State& state) {
+// the attraction of N frontier cells scattered over a map, walked from the
+// map's tiles, or (listed) from the list of their centres, as with the
+// global map, which lists them once a step for all robots
+void frontier_force_bench(benchmark::State& state, bool listed) {
   const GridGeometry g{500, 500, 0.02};
   LocalMap map(g);
   std::mt19937 rng(2);
@@ -193,11 +177,14 @@ void BM_FrontierForceListed(benchmark::State& state) {
   agents::ControlInput in;
   in.pose = {5, 5, 0};
   in.map = &map;
-  in.frontiers = &centres;
+  if (listed) in.frontiers = &centres;
   const agents::ForceParams p;
   for (auto _ : state) benchmark::DoNotOptimize(agents::frontier_force(in, p));
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(centres.x.size()));
 }
+void BM_FrontierForce(benchmark::State& state) { frontier_force_bench(state, false); }
+BENCHMARK(BM_FrontierForce)->Arg(100)->Arg(1000)->Arg(10000);
+void BM_FrontierForceListed(benchmark::State& state) { frontier_force_bench(state, true); }
 BENCHMARK(BM_FrontierForceListed)->Arg(10000);
 
 }  // namespace
