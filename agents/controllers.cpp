@@ -5,43 +5,16 @@
 
 namespace swarmex::agents {
 
-Eigen::Vector2d wall_force(const ControlInput& in, const ForceParams& p) {
-  Eigen::Vector2d f = Eigen::Vector2d::Zero();
-  const double ch = std::cos(in.pose.theta);
-  const double sh = std::sin(in.pose.theta);
-  for (int k = 0; k < in.fan->size(); ++k) {
-    if (in.hit[k] == kHitNone || in.hit[k] == kHitDropped) continue;
-    // a reading within a nanometre of the maximum is no closer than it: this
-    // keeps ties (a wall exactly at the maximum range) symmetric
-    if (in.range_m[k] >= in.fan->range_m - kRangeTieM) continue;
-    double dx, dy;
-    in.fan->direction(ch, sh, k, dx, dy);
-    const double px = in.pose.x + in.range_m[k] * dx;
-    const double py = in.pose.y + in.range_m[k] * dy;
-    add_inverse_square(in.pose.x, in.pose.y, px, py, p.q_wall, p.radius_m, f);
-  }
-  return f;
-}
-
-Eigen::Vector2d robot_force(const ControlInput& in, const ForceParams& p) {
-  Eigen::Vector2d f = Eigen::Vector2d::Zero();
-  for (int j = 0; j < in.neighbours; ++j) {
-    add_inverse_square(in.pose.x, in.pose.y, in.neighbour_x[j], in.neighbour_y[j], p.q_robot,
-                       p.radius_m, f);
-  }
-  return f;
-}
-
 namespace {
 
 constexpr std::size_t kPullBatch = 256;
 
-// add_inverse_square for n cells at (cx[j], cy[j]), in order: the terms of a
+// add_inverse_square for n points at (cx[j], cy[j]), in order: the terms of a
 // batch first, two at a time, then added one by one, so the sum has the
 // same bits as adding each term as it comes. (The first loop vectorises
 // only because this file is built without errno and trapping maths, which
 // change no value; with trapping maths GCC keeps its selects as branches.)
-// A cell at the robot's centre adds +0.0, which changes nothing: a sum that
+// A point at the robot's centre adds +0.0, which changes nothing: a sum that
 // starts at +0.0 never reaches -0.0.
 void add_pulls(double x, double y, const double* cx, const double* cy, std::size_t n, double q,
                double radius, Eigen::Vector2d& f) {
@@ -64,6 +37,32 @@ void add_pulls(double x, double y, const double* cx, const double* cy, std::size
 }
 
 }  // namespace
+
+Eigen::Vector2d wall_force(const ControlInput& in, const ForceParams& p) {
+  Eigen::Vector2d f = Eigen::Vector2d::Zero();
+  const double ch = std::cos(in.pose.theta);
+  const double sh = std::sin(in.pose.theta);
+  for (int k = 0; k < in.fan->size(); ++k) {
+    if (in.hit[k] == kHitNone || in.hit[k] == kHitDropped) continue;
+    // a reading within a nanometre of the maximum is no closer than it: this
+    // keeps ties (a wall exactly at the maximum range) symmetric
+    if (in.range_m[k] >= in.fan->range_m - kRangeTieM) continue;
+    double dx, dy;
+    in.fan->direction(ch, sh, k, dx, dy);
+    const double px = in.pose.x + in.range_m[k] * dx;
+    const double py = in.pose.y + in.range_m[k] * dy;
+    add_inverse_square(in.pose.x, in.pose.y, px, py, p.q_wall, p.radius_m, f);
+  }
+  return f;
+}
+
+Eigen::Vector2d robot_force(const ControlInput& in, const ForceParams& p) {
+  Eigen::Vector2d f = Eigen::Vector2d::Zero();
+  add_pulls(in.pose.x, in.pose.y, in.neighbour_x, in.neighbour_y, static_cast<std::size_t>(in.neighbours),
+            p.q_robot, p.radius_m, f);
+  return f;
+}
+
 
 Eigen::Vector2d frontier_force(const ControlInput& in, const ForceParams& p) {
   Eigen::Vector2d f = Eigen::Vector2d::Zero();
