@@ -165,7 +165,11 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   } else {
     controller = std::make_unique<agents::FrontierForces>(world.forces, world.motion);
   }
-  agents::FrontierCentres global_frontiers;  // with the global map: its frontier this step
+  // with the global map every robot sums over the one map's frontier: list
+  // its cells once a step (the exact force only; the far option walks tiles)
+  const bool list_frontiers = sharing == SharingMode::global && controller->uses_map() &&
+                              world.forces.frontier_far_m <= 0.0;
+  agents::FrontierCentres global_frontiers;
 
   State s;
   s.n = static_cast<int>(spec.robots);
@@ -327,7 +331,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       in.range_m = s.scans[i].range_m.data();
       in.hit = s.scans[i].hit.data();
       in.map = &s.map_of(i);
-      if (sharing == SharingMode::global) in.frontiers = &global_frontiers;
+      if (list_frontiers) in.frontiers = &global_frontiers;
       in.neighbour_x = bx;
       in.neighbour_y = by;
       in.neighbours = static_cast<int>(nb.size());
@@ -391,10 +395,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
         s.share[i].bytes += comms::global_upload_bytes(s.beams);
       }
       lap(kShare);
-      // every robot sums over the one map's frontier: list its cells once
-      if (nd > 0 && controller->uses_map() && world.forces.frontier_far_m <= 0.0) {
-        global_frontiers.collect(s.map_of(0));
-      }
+      if (list_frontiers && nd > 0) global_frontiers.collect(s.map_of(0));
       for_each_index(nd, grain, control);
       lap(kControl);
     }

@@ -8,6 +8,24 @@
 using namespace swarmex;
 using namespace swarmex::agents;
 
+namespace {
+
+// `count` random cells of `map` made `value(k)` for the k-th (one join)
+template <class Value>
+void scatter(LocalMap& map, unsigned seed, int count, Value value) {
+  const GridGeometry& g = map.geometry();
+  std::mt19937 rng(seed);
+  std::vector<CellUpdate> ups;
+  for (int k = 0; k < count; ++k) {
+    const int ix = static_cast<int>(rng() % g.width);  // drawn in this order (not as arguments)
+    const int iy = static_cast<int>(rng() % g.height);
+    ups.push_back({g.index(ix, iy), value(k)});
+  }
+  map.apply(ups.data(), ups.size(), nullptr);
+}
+
+}  // namespace
+
 TEST_CASE("the motion law maps the force direction to (v, w)", "[controllers]") {
   const MotionParams m;
   const Command none = motion_law(Eigen::Vector2d::Zero(), 0.3, m);
@@ -83,12 +101,7 @@ TEST_CASE("far frontier tiles pull as their centroid; near ones and the default 
   // frontier cells scattered over a 20 m x 20 m map, seen from its middle
   const GridGeometry geo{1000, 1000, 0.02};
   LocalMap map(geo);
-  std::mt19937 rng(11);
-  std::vector<CellUpdate> ups;
-  for (int k = 0; k < 20000; ++k) {
-    ups.push_back({geo.index(static_cast<int>(rng() % 1000), static_cast<int>(rng() % 1000)), kFrontier});
-  }
-  map.apply(ups.data(), ups.size(), nullptr);
+  scatter(map, 11, 20000, [](int) { return kFrontier; });
   ControlInput in;
   in.pose = {10.01, 9.37, 0.0};
   in.map = &map;
@@ -128,15 +141,11 @@ TEST_CASE("the frontier force from a map's listed centres equals walking its til
           "[controllers]") {
   const GridGeometry g{300, 200, 0.02};
   LocalMap map(g);
-  std::mt19937 rng(8);
-  std::vector<CellUpdate> ups;
-  for (int k = 0; k < 3000; ++k) {
-    ups.push_back({static_cast<std::int32_t>(rng() % g.cell_count()),
-                   static_cast<std::uint8_t>(k % 3 == 0 ? kFree : kFrontier)});
-  }
+  scatter(map, 8, 3000, [](int k) { return static_cast<std::uint8_t>(k % 3 == 0 ? kFree : kFrontier); });
   // and one frontier cell under a robot's centre: it pulls nowhere
-  ups.push_back({g.index(100, 50), kFrontier});
-  map.apply(ups.data(), ups.size(), nullptr);
+  const CellUpdate under{g.index(100, 50), kFrontier};
+  if (map.at(under.cell) == kUnknown) map.apply(&under, 1, nullptr);
+  REQUIRE(map.at(under.cell) == kFrontier);
   FrontierCentres centres;
   centres.collect(map);
   REQUIRE(static_cast<std::int64_t>(centres.x.size()) == map.frontier_count());
