@@ -2,7 +2,13 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cassert>
+#include <cstring>
+
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 namespace swarmex {
 
@@ -18,6 +24,7 @@ LocalMap::LocalMap(const GridGeometry& geometry, std::size_t change_log_keep)
 
 LocalMap::LocalMap(const LocalMap& other)
     : geometry_(other.geometry_),
+      free_cells_(other.free_cells_),
       tiles_x_(other.tiles_x_),
       tiles_y_(other.tiles_y_),
       blocks_x_(other.blocks_x_),
@@ -67,6 +74,15 @@ void LocalMap::note_tile(int b, int slot) {
   const std::uint64_t bit = std::uint64_t{1} << (slot & 63);
   if (t.frontiers > 0) blk.frontier_mask[slot >> 6] |= bit;
   else blk.frontier_mask[slot >> 6] &= ~bit;
+  if (free_cells_ != nullptr) {
+    const int need = free_cells_[tile_index(b, slot)];
+    int free = 0;
+    if (t.known >= need) {
+      for (std::uint64_t r : t.rows) free += std::popcount(free_lanes(r));
+    }
+    if (free == need) blk.complete_mask[slot >> 6] |= bit;
+    else blk.complete_mask[slot >> 6] &= ~bit;
+  }
 }
 
 void LocalMap::note_drop(int tile) {
@@ -163,6 +179,35 @@ std::vector<std::uint8_t> LocalMap::dense() const {
   return out;
 }
 
+namespace {
+
+// The first of cells[c, last) outside the tile whose cells have `key` when
+// masked as integrate() masks them (a beam's cells in one tile are a run).
+int skip_tile(const ScanCell* cells, int c, int last, std::uint32_t key) {
+  // a cell read as one word is iy << 16 | ix, as integrate() builds it
+  static_assert(sizeof(ScanCell) == 4 && std::endian::native == std::endian::little);
+  constexpr std::uint32_t kMask = ~((Tile::kSize - 1u) << 16 | (Tile::kSize - 1u));
+  auto in_tile = [&](int i) {
+    std::uint32_t v;
+    std::memcpy(&v, cells + i, 4);
+    return (v & kMask) == key;
+  };
+#ifdef __SSE2__
+  const __m128i mask = _mm_set1_epi32(static_cast<int>(kMask));
+  const __m128i want = _mm_set1_epi32(static_cast<int>(key));
+  for (; c + 4 <= last; c += 4) {
+    __m128i v;
+    std::memcpy(&v, cells + c, 16);
+    const int eq = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(v, mask), want)));
+    if (eq != 0xF) return c + std::countr_one(static_cast<unsigned>(eq));
+  }
+#endif
+  while (c < last && in_tile(c)) ++c;
+  return c;
+}
+
+}  // namespace
+
 void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
   ++version_;
   Writer w(*this, changes);
@@ -181,6 +226,7 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
     // now, so those lookups overlap instead of waiting one after another
     for (int c = first + 16; c < last; c += 16) {
       const int ix = scan.cells[c].ix, iy = scan.cells[c].iy;
+      if (complete(ix >> Tile::kShift, iy >> Tile::kShift)) continue;
       const std::uint64_t* r = peek_rows(ix >> Tile::kShift, iy >> Tile::kShift);
       if (r != nullptr) __builtin_prefetch(r + (iy & (Tile::kSize - 1)));
     }
@@ -192,6 +238,10 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
                                      ~(kInTile << 16 | kInTile);
       if (tile_key != focus) {
         focus = tile_key;
+        if (complete(ix >> Tile::kShift, iy >> Tile::kShift)) {
+          c = skip_tile(scan.cells.data(), c, last, focus) - 1;
+          continue;
+        }
         const std::uint64_t* r = peek_rows(ix >> Tile::kShift, iy >> Tile::kShift);
         rows = r == nullptr ? kNoTile.data() : r;
       }
@@ -268,6 +318,20 @@ double LocalMap::memory_bytes() const {
     bytes += static_cast<double>(sizeof(Tile)) / std::max(1, t.refs.load(std::memory_order_relaxed));
   });
   return bytes;
+}
+
+std::vector<std::uint16_t> ground_free_per_tile(const OccupancyGrid& truth) {
+  const GridGeometry& g = truth.geometry();
+  const int tiles_x = (g.width + Tile::kSize - 1) >> Tile::kShift;
+  const int tiles_y = (g.height + Tile::kSize - 1) >> Tile::kShift;
+  std::vector<std::uint16_t> out(static_cast<std::size_t>(tiles_x) * tiles_y, 0);
+  const std::uint8_t* wall = truth.cells().data();
+  for (int iy = 0; iy < g.height; ++iy) {
+    std::uint16_t* row = out.data() + static_cast<std::size_t>(iy >> Tile::kShift) * tiles_x;
+    const std::uint8_t* w = wall + static_cast<std::size_t>(iy) * g.width;
+    for (int ix = 0; ix < g.width; ++ix) row[ix >> Tile::kShift] += w[ix] == 0;
+  }
+  return out;
 }
 
 }  // namespace swarmex

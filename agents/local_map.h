@@ -159,6 +159,23 @@ class LocalMap {
     }
   }
 
+  // --- complete tiles ---
+  /// Starts telling complete tiles: those where each cell that is free in
+  /// the ground truth (`free_cells[tile]` of them, ground_free_per_tile) is
+  /// FREE here. Before its end point a beam passes only free cells, so it
+  /// changes nothing in a complete tile, and integrate() skips those cells.
+  /// That holds while every FREE cell here is free in the ground truth,
+  /// which only range noise breaks (a noisy reading frees the cells up to
+  /// its end point, walls included): call it only for noise-free sensors,
+  /// before the first change. Copies of the map keep telling them.
+  void track_complete(const std::uint16_t* free_cells) { free_cells_ = free_cells; }
+  /// Whether tile (tx, ty) is complete (never, unless tracked).
+  [[nodiscard]] bool complete(int tx, int ty) const {
+    const Block* b = blocks_[(ty >> kBlockShift) * blocks_x_ + (tx >> kBlockShift)].get();
+    const int s = slot_of_xy(tx, ty);
+    return b != nullptr && ((b->complete_mask[s >> 6] >> (s & 63)) & 1u) != 0;
+  }
+
   // --- change tracking for delta sharing ---
   /// Incremented by every integrate(), apply(), install() and join(); tiles
   /// remember the value of their last change.
@@ -217,6 +234,7 @@ class LocalMap {
     std::uint32_t version[kBlockTiles] = {};  // version of each tile's last change
     std::uint32_t max_version = 0;
     std::uint64_t frontier_mask[kBlockTiles / 64] = {};  // tiles holding a FRONTIER
+    std::uint64_t complete_mask[kBlockTiles / 64] = {};  // complete tiles (track_complete)
   };
   struct TileStamp {
     std::uint32_t version;
@@ -251,6 +269,7 @@ class LocalMap {
   void note_drop(int tile);
 
   GridGeometry geometry_;
+  const std::uint16_t* free_cells_ = nullptr;  // (tiles) ground-truth free cells, when tracking
   int tiles_x_ = 0;
   int tiles_y_ = 0;
   int blocks_x_ = 0;
@@ -265,5 +284,9 @@ class LocalMap {
   std::vector<TileStamp> drop_log_;  // ascending version
   std::size_t drop_log_compacted_ = 0;
 };
+
+/// Cells free in the ground truth, per 32 x 32-cell tile (tile index
+/// ty * tiles_x + tx), for LocalMap::track_complete.
+[[nodiscard]] std::vector<std::uint16_t> ground_free_per_tile(const OccupancyGrid& truth);
 
 }  // namespace swarmex

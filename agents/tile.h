@@ -29,6 +29,7 @@ namespace swarmex {
 inline constexpr std::uint64_t kLaneLow = 0x5555555555555555ULL;
 [[nodiscard]] inline std::uint64_t known_lanes(std::uint64_t r) { return (r | (r >> 1)) & kLaneLow; }
 [[nodiscard]] inline std::uint64_t frontier_lanes(std::uint64_t r) { return r & ~(r >> 1) & kLaneLow; }
+[[nodiscard]] inline std::uint64_t free_lanes(std::uint64_t r) { return (r >> 1) & ~r & kLaneLow; }
 [[nodiscard]] inline std::uint64_t wall_lanes(std::uint64_t r) { return r & (r >> 1) & kLaneLow; }
 
 struct Tile {

@@ -189,10 +189,14 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   s.bumps.assign(n, 0);
   s.control_steps.assign(n, 0);
   s.share.assign(n, {});
+  // with a noise-free sensor, integrating a scan skips the tiles its map
+  // has complete (LocalMap::track_complete)
+  LocalMap blank(geo);
+  if (world.sensor.noise_sigma_m <= 0.0) blank.track_complete(world.tile_free.data());
   if (sharing == SharingMode::global) {
-    s.maps.emplace_back(geo);
+    s.maps.push_back(std::move(blank));
   } else {
-    s.maps.assign(n, LocalMap(geo));
+    s.maps.assign(n, blank);
   }
   SwarmCoverage coverage_count(world.reachable);
   comms::RangeSharing range_sharing(sharing == SharingMode::range ? n : 0);
