@@ -122,6 +122,43 @@ void BM_Integrate(benchmark::State& state) {
 }
 BENCHMARK(BM_Integrate);
 
+// the same, into a map that tells its complete tiles (every ground-truth
+// free cell FREE: the scans from 4,096 more poses have made most of them
+// so), which integrating skips; `listed` is the share of cells in tiles
+// that are not complete
+void BM_IntegrateComplete(benchmark::State& state) {
+  const World& w = caves();
+  const GridGeometry& g = w.grid.geometry();
+  LocalMap map(g);
+  map.track_complete(w.tile_free.data());
+  std::mt19937 rng(11);
+  Scan scan;
+  std::vector<int> scratch;
+  const RandomStream r(1, 0, Purpose::range_noise);
+  for (int k = 0; k < 4096;) {
+    const auto cell = static_cast<std::int32_t>(rng() % w.reachable.size());
+    if (w.reachable[cell] == 0) continue;
+    const Pose pose{g.center_x(cell % g.width), g.center_y(cell / g.width), 0.001 * (rng() % 6283)};
+    sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, pose, r, r, 0, scan, scratch);
+    map.integrate(scan, nullptr);
+    ++k;
+  }
+  const PoseScans& p = pose_scans();
+  for (const Scan& one : p.scans) map.integrate(one, nullptr);
+  std::int64_t cells = 0, listed = 0;
+  for (const Scan& one : p.scans) {
+    for (const ScanCell& c : one.cells) {
+      ++cells;
+      listed += !c.outside() && !map.complete(c.ix >> Tile::kShift, c.iy >> Tile::kShift);
+    }
+  }
+  std::size_t k = 0;
+  for (auto _ : state) map.integrate(p.scans[k++ % p.scans.size()], nullptr);
+  state.SetItemsProcessed(state.iterations() * p.mean_cells);
+  state.counters["listed"] = static_cast<double>(listed) / static_cast<double>(cells);
+}
+BENCHMARK(BM_IntegrateComplete);
+
 // integrating one scan into an empty local map (every cell the beams enter
 // changes, and each change is recorded), as while a robot explores
 void BM_IntegrateNew(benchmark::State& state) {
