@@ -70,6 +70,8 @@ std::string encode_plan(const StudyPlan& plan) {
       o.str(v);
     }
   }
+  // after everything an earlier engine wrote, which it reads and ignores
+  for (const PlannedConfig& c : plan.configs) o.str(c.base_dir);
   return o.buf;
 }
 
@@ -97,6 +99,11 @@ StudyPlan decode_plan(In in) {
       pc.settings.emplace_back(std::move(k), in.str());
     }
     p.configs.push_back(std::move(pc));
+  }
+  // (absent from journals of earlier engines: replays then resolve
+  // relative map paths against the working directory)
+  if (in.p != in.end) {
+    for (PlannedConfig& pc : p.configs) pc.base_dir = in.str();
   }
   return p;
 }

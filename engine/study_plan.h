@@ -17,6 +17,11 @@ struct PlannedConfig {
   std::string label;
   std::string scenario;   ///< resolved scenario TOML
   std::string map_label;  ///< built-in name or PNG stem
+  /// The absolute directory a relative map path was resolved against when
+  /// the study was planned: this machine's, so not part of the study's
+  /// identity (shards planned elsewhere are the same study). Replaying a
+  /// trial of a study still running remakes its map from there.
+  std::string base_dir;
   int seconds = 0;        ///< samples of the 1 s coverage grid (time limit + 1)
   std::vector<std::pair<std::string, std::string>> settings;  ///< axis key -> TOML value
 };

@@ -72,7 +72,8 @@ Action add_replay_command(CLI::App& app) {
       throw InputError(o->study, 0, "", fmt::format("trial {} of '{}' has not finished in this file",
                                                     o->trial, config->label));
     }
-    const Spec spec = parse_scenario(config->scenario, o->study + " " + config->label);
+    Spec spec = parse_scenario(config->scenario, o->study + " " + config->label);
+    spec.base_dir = config->base_dir;
     // the stored map when the file is whole; while the study runs, the same
     // map made again from the stored scenario
     const World world = running ? prepare_world(spec)

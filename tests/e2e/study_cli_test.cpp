@@ -211,6 +211,28 @@ TEST_CASE("replay re-runs a trial and proves it with the digest", "[e2e][study][
   CHECK_THAT(bad.output, Catch::Contains("digest mismatch"));
 }
 
+TEST_CASE("replay of a study still in its journal finds a map given by a relative path",
+          "[e2e][study][replay]") {
+  const std::string dir = temp_dir("study-replay-relative");
+  fs::create_directories(dir + "/sub");
+  fs::copy_file(std::string(SWARMEX_SOURCE_DIR) + "/scenarios/maps/caves.png", dir + "/sub/m.png");
+  write_file(dir + "/sub", "s.toml", "seed = 4\ntrials = 3\n[scenario]\nrobots = 4\nmap = \"m.png\"\n"
+                                     "time_limit_s = 10\n");
+  // started from `dir` with a relative study path, and unable to write the
+  // HDF5 file (64 KiB at most), so only the journal is left, as while the
+  // study runs
+  const std::string cmd = "cd " + dir + " && bash -c \"trap '' XFSZ; ulimit -f 64; " + swarmex_bin() +
+                          " study --quiet sub/s.toml --out " + dir + "/o.h5\" > /dev/null 2>&1";
+  CHECK(std::system(cmd.c_str()) != 0);
+  REQUIRE_FALSE(fs::exists(dir + "/o.h5"));
+  REQUIRE(fs::exists(dir + "/o.h5.journal"));
+  // replayed from another working directory
+  const Outcome replay = swarmex_cli("replay " + dir + "/o.h5 --config 0 --trial 2");
+  INFO(replay.output);
+  CHECK(replay.code == 0);
+  CHECK_THAT(replay.output, Catch::Contains("matches the study"));
+}
+
 TEST_CASE("bad study input exits 2 and writes nothing", "[e2e][study][bad-input]") {
   const std::string dir = temp_dir("study-bad");
   const std::string out = " --out " + dir + "/out.h5";
