@@ -14,8 +14,8 @@ namespace swarmex {
 
 LocalMap::LocalMap(const GridGeometry& geometry, std::size_t change_log_keep)
     : geometry_(geometry),
-      tiles_x_((geometry.width + Tile::kSize - 1) >> Tile::kShift),
-      tiles_y_((geometry.height + Tile::kSize - 1) >> Tile::kShift),
+      tiles_x_(tiles_across(geometry.width)),
+      tiles_y_(tiles_across(geometry.height)),
       blocks_x_((tiles_x_ + (1 << kBlockShift) - 1) >> kBlockShift),
       change_log_keep_(change_log_keep) {
   const int blocks_y = (tiles_y_ + (1 << kBlockShift) - 1) >> kBlockShift;
@@ -138,7 +138,7 @@ class LocalMap::Writer {
     flush();
     tx_ = tx;
     ty_ = ty;
-    b_ = (ty >> kBlockShift) * m_.blocks_x_ + (tx >> kBlockShift);
+    b_ = m_.block_at(tx, ty);
     slot_ = slot_of_xy(tx, ty);
     Block* blk = m_.blocks_[b_].get();
     ref_ = blk == nullptr ? nullptr : &blk->tiles[slot_];
@@ -181,28 +181,27 @@ std::vector<std::uint8_t> LocalMap::dense() const {
 
 namespace {
 
-// The first of cells[c, last) outside the tile whose cells have `key` when
-// masked as integrate() masks them (a beam's cells in one tile are a run).
-int skip_tile(const ScanCell* cells, int c, int last, std::uint32_t key) {
-  // a cell read as one word is iy << 16 | ix, as integrate() builds it
-  static_assert(sizeof(ScanCell) == 4 && std::endian::native == std::endian::little);
-  constexpr std::uint32_t kMask = ~((Tile::kSize - 1u) << 16 | (Tile::kSize - 1u));
-  auto in_tile = [&](int i) {
-    std::uint32_t v;
-    std::memcpy(&v, cells + i, 4);
-    return (v & kMask) == key;
-  };
+// A cell's word with its in-tile bits masked off: the same for every cell of
+// one tile, so it tells the tile by one compare
+constexpr std::uint32_t kTileKeyMask = ~((Tile::kSize - 1u) << 16 | (Tile::kSize - 1u));
+std::uint32_t tile_key(const ScanCell& c) { return c.word() & kTileKeyMask; }
+
+// The first of cells[c, last) (c < last) outside the tile of cells[c]: a
+// beam's cells in one tile are a run
+int skip_tile(const ScanCell* cells, int c, int last) {
+  const std::uint32_t key = tile_key(cells[c]);
+  ++c;
 #ifdef __SSE2__
-  const __m128i mask = _mm_set1_epi32(static_cast<int>(kMask));
+  const __m128i mask = _mm_set1_epi32(static_cast<int>(kTileKeyMask));
   const __m128i want = _mm_set1_epi32(static_cast<int>(key));
   for (; c + 4 <= last; c += 4) {
     __m128i v;
-    std::memcpy(&v, cells + c, 16);
+    std::memcpy(&v, cells + c, 16);  // four words (ScanCell's layout is asserted)
     const int eq = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(v, mask), want)));
     if (eq != 0xF) return c + std::countr_one(static_cast<unsigned>(eq));
   }
 #endif
-  while (c < last && in_tile(c)) ++c;
+  while (c < last && tile_key(cells[c]) == key) ++c;
   return c;
 }
 
@@ -217,11 +216,10 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
     const int last = scan.end[k] - 1;
     if (last < first) continue;  // dropped
     // most cells are FREE already: look at the tile's rows directly and go
-    // through the writer only for a cell that changes. A tile not yet made
-    // reads as all-UNKNOWN rows; the tile is told by one compare of the
-    // cell's column and row with their in-tile bits masked off
+    // through the writer only for a cell that changes; pass over a complete
+    // tile's cells. A tile not yet made reads as all-UNKNOWN rows; the tile
+    // is told by one compare of its key
     static constexpr std::array<std::uint64_t, Tile::kSize> kNoTile{};
-    constexpr std::uint32_t kInTile = Tile::kSize - 1;
     // the tiles further along the beam, looked up and their rows fetched
     // now, so those lookups overlap instead of waiting one after another
     for (int c = first + 16; c < last; c += 16) {
@@ -234,12 +232,11 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
     const std::uint64_t* rows = kNoTile.data();
     for (int c = first; c < last; ++c) {
       const int ix = scan.cells[c].ix, iy = scan.cells[c].iy;
-      const std::uint32_t tile_key = (static_cast<std::uint32_t>(iy) << 16 | static_cast<std::uint32_t>(ix)) &
-                                     ~(kInTile << 16 | kInTile);
-      if (tile_key != focus) {
-        focus = tile_key;
+      const std::uint32_t key = tile_key(scan.cells[c]);
+      if (key != focus) {
+        focus = key;
         if (complete(ix >> Tile::kShift, iy >> Tile::kShift)) {
-          c = skip_tile(scan.cells.data(), c, last, focus) - 1;
+          c = skip_tile(scan.cells.data(), c, last) - 1;
           continue;
         }
         const std::uint64_t* r = peek_rows(ix >> Tile::kShift, iy >> Tile::kShift);
@@ -318,20 +315,6 @@ double LocalMap::memory_bytes() const {
     bytes += static_cast<double>(sizeof(Tile)) / std::max(1, t.refs.load(std::memory_order_relaxed));
   });
   return bytes;
-}
-
-std::vector<std::uint16_t> ground_free_per_tile(const OccupancyGrid& truth) {
-  const GridGeometry& g = truth.geometry();
-  const int tiles_x = (g.width + Tile::kSize - 1) >> Tile::kShift;
-  const int tiles_y = (g.height + Tile::kSize - 1) >> Tile::kShift;
-  std::vector<std::uint16_t> out(static_cast<std::size_t>(tiles_x) * tiles_y, 0);
-  const std::uint8_t* wall = truth.cells().data();
-  for (int iy = 0; iy < g.height; ++iy) {
-    std::uint16_t* row = out.data() + static_cast<std::size_t>(iy >> Tile::kShift) * tiles_x;
-    const std::uint8_t* w = wall + static_cast<std::size_t>(iy) * g.width;
-    for (int ix = 0; ix < g.width; ++ix) row[ix >> Tile::kShift] += w[ix] == 0;
-  }
-  return out;
 }
 
 }  // namespace swarmex

@@ -12,9 +12,11 @@
 // first use. A map of a 300 m world that knows nothing costs a few KiB.
 
 #include <algorithm>
+#include <cassert>
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "agents/tile.h"
@@ -42,6 +44,8 @@ struct TileUpdate {
   std::int32_t tile;
   TileRef ref;
 };
+
+struct CompleteTilesProbe;  // tests' and benchmarks' view of complete tiles
 
 class LocalMap {
  public:
@@ -161,19 +165,21 @@ class LocalMap {
 
   // --- complete tiles ---
   /// Starts telling complete tiles: those where each cell that is free in
-  /// the ground truth (`free_cells[tile]` of them, ground_free_per_tile) is
-  /// FREE here. Before its end point a beam passes only free cells, so it
-  /// changes nothing in a complete tile, and integrate() skips those cells.
-  /// That holds while every FREE cell here is free in the ground truth,
-  /// which only range noise breaks (a noisy reading frees the cells up to
-  /// its end point, walls included): call it only for noise-free sensors,
-  /// before the first change. Copies of the map keep telling them.
-  void track_complete(const std::uint16_t* free_cells) { free_cells_ = free_cells; }
-  /// Whether tile (tx, ty) is complete (never, unless tracked).
-  [[nodiscard]] bool complete(int tx, int ty) const {
-    const Block* b = blocks_[(ty >> kBlockShift) * blocks_x_ + (tx >> kBlockShift)].get();
-    const int s = slot_of_xy(tx, ty);
-    return b != nullptr && ((b->complete_mask[s >> 6] >> (s & 63)) & 1u) != 0;
+  /// the ground truth (`free_cells[tile]` of them, one a tile: World's
+  /// tile_free) is FREE here. Before its end point a beam passes only free
+  /// cells, so it changes nothing in a complete tile, and integrate() skips
+  /// those cells. That holds while every FREE cell here is free in the
+  /// ground truth, which an exact sensor keeps (RangeSensorModel::exact)
+  /// and so do merges of maps that it fed; range noise does not (a noisy
+  /// reading frees the cells up to its end point, walls included), nor
+  /// would apply() of a WALL on a free cell. Call it
+  /// before the first change; copies of the map keep telling them. Which
+  /// tiles are complete is the simulator's knowledge, not the robot's, so
+  /// no public accessor tells it (the tests and benchmarks ask through
+  /// CompleteTilesProbe).
+  void track_complete(std::span<const std::uint16_t> free_cells) {
+    assert(static_cast<int>(free_cells.size()) == tile_count());
+    free_cells_ = free_cells.data();
   }
 
   // --- change tracking for delta sharing ---
@@ -241,11 +247,9 @@ class LocalMap {
     std::int32_t tile;
   };
   class Writer;  // integrate's and apply's cell writes
+  friend struct CompleteTilesProbe;
 
-  [[nodiscard]] int block_of(int tile) const {
-    const int tx = tile % tiles_x_, ty = tile / tiles_x_;
-    return (ty >> kBlockShift) * blocks_x_ + (tx >> kBlockShift);
-  }
+  [[nodiscard]] int block_of(int tile) const { return block_at(tile % tiles_x_, tile / tiles_x_); }
   [[nodiscard]] static int slot_of_xy(int tx, int ty) {
     constexpr int m = (1 << kBlockShift) - 1;
     return ((ty & m) << kBlockShift) | (tx & m);
@@ -257,14 +261,22 @@ class LocalMap {
     return ty * tiles_x_ + tx;
   }
   Block& block(int b);
+  // the index of the block holding tile (tx, ty)
+  [[nodiscard]] int block_at(int tx, int ty) const { return (ty >> kBlockShift) * blocks_x_ + (tx >> kBlockShift); }
   // the rows of tile (tx, ty), or null while it is all UNKNOWN
   [[nodiscard]] const std::uint64_t* peek_rows(int tx, int ty) const {
-    const Block* b = blocks_[(ty >> kBlockShift) * blocks_x_ + (tx >> kBlockShift)].get();
+    const Block* b = blocks_[block_at(tx, ty)].get();
     const Tile* t = b == nullptr ? nullptr : b->tiles[slot_of_xy(tx, ty)].get();
     return t == nullptr ? nullptr : t->rows.data();
   }
+  // whether tile (tx, ty) is complete (never, unless tracked)
+  [[nodiscard]] bool complete(int tx, int ty) const {
+    const Block* b = blocks_[block_at(tx, ty)].get();
+    const int s = slot_of_xy(tx, ty);
+    return b != nullptr && ((b->complete_mask[s >> 6] >> (s & 63)) & 1u) != 0;
+  }
   // bookkeeping after tile `slot` of block `b` changed: version stamps, the
-  // change log, the block's frontier mask
+  // change log, the block's frontier and complete masks
   void note_tile(int b, int slot);
   void note_drop(int tile);
 
@@ -284,9 +296,5 @@ class LocalMap {
   std::vector<TileStamp> drop_log_;  // ascending version
   std::size_t drop_log_compacted_ = 0;
 };
-
-/// Cells free in the ground truth, per 32 x 32-cell tile (tile index
-/// ty * tiles_x + tx), for LocalMap::track_complete.
-[[nodiscard]] std::vector<std::uint16_t> ground_free_per_tile(const OccupancyGrid& truth);
 
 }  // namespace swarmex

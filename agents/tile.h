@@ -86,6 +86,9 @@ struct Tile {
   }
 };
 
+/// Tiles needed to cover `cells` cells along one axis.
+[[nodiscard]] constexpr int tiles_across(int cells) { return (cells + Tile::kSize - 1) >> Tile::kShift; }
+
 using TilePool = SlabPool<(sizeof(Tile) + 15) / 16 * 16>;
 inline void* Tile::operator new(std::size_t) { return TilePool::allocate(); }
 inline void Tile::operator delete(void* p) noexcept { TilePool::deallocate(p); }

@@ -23,22 +23,25 @@ const World& caves() {
   return w;
 }
 
-// 256 poses on free cells of the caves map: scans from many places and
-// headings, so the branch predictor cannot learn one scan's pattern
+// `count` random poses on reachable cells of the caves map
+std::vector<Pose> random_poses(std::size_t count, std::uint32_t seed) {
+  const World& w = caves();
+  const GridGeometry& g = w.grid.geometry();
+  std::mt19937 rng(seed);
+  std::vector<Pose> out;
+  while (out.size() < count) {
+    const auto cell = static_cast<std::int32_t>(rng() % w.reachable.size());
+    if (w.reachable[cell] == 0) continue;
+    out.push_back({g.center_x(cell % g.width), g.center_y(cell / g.width),
+                   std::uniform_real_distribution<double>(-std::numbers::pi, std::numbers::pi)(rng)});
+  }
+  return out;
+}
+
+// 256 of them: scans from many places and headings, so the branch
+// predictor cannot learn one scan's pattern
 const std::vector<Pose>& poses() {
-  static const std::vector<Pose> p = [] {
-    const World& w = caves();
-    std::mt19937 rng(7);
-    std::vector<Pose> out;
-    while (out.size() < 256) {
-      const auto cell = static_cast<std::int32_t>(rng() % w.reachable.size());
-      if (w.reachable[cell] == 0) continue;
-      const GridGeometry& g = w.grid.geometry();
-      out.push_back({g.center_x(cell % g.width), g.center_y(cell / g.width),
-                     std::uniform_real_distribution<double>(-std::numbers::pi, std::numbers::pi)(rng)});
-    }
-    return out;
-  }();
+  static const std::vector<Pose> p = random_poses(256, 7);
   return p;
 }
 
@@ -122,6 +125,15 @@ void BM_Integrate(benchmark::State& state) {
 }
 BENCHMARK(BM_Integrate);
 
+}  // namespace
+
+// what the simulator knows of a map's complete tiles, for the benchmark
+struct swarmex::CompleteTilesProbe {
+  static bool complete(const LocalMap& m, int tx, int ty) { return m.complete(tx, ty); }
+};
+
+namespace {
+
 // the same, into a map that tells its complete tiles (every ground-truth
 // free cell FREE: the scans from 4,096 more poses have made most of them
 // so), which integrating skips; `listed` is the share of cells in tiles
@@ -130,18 +142,13 @@ void BM_IntegrateComplete(benchmark::State& state) {
   const World& w = caves();
   const GridGeometry& g = w.grid.geometry();
   LocalMap map(g);
-  map.track_complete(w.tile_free.data());
-  std::mt19937 rng(11);
+  map.track_complete(w.tile_free);
   Scan scan;
   std::vector<int> scratch;
   const RandomStream r(1, 0, Purpose::range_noise);
-  for (int k = 0; k < 4096;) {
-    const auto cell = static_cast<std::int32_t>(rng() % w.reachable.size());
-    if (w.reachable[cell] == 0) continue;
-    const Pose pose{g.center_x(cell % g.width), g.center_y(cell / g.width), 0.001 * (rng() % 6283)};
+  for (const Pose& pose : random_poses(4096, 11)) {
     sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, pose, r, r, 0, scan, scratch);
     map.integrate(scan, nullptr);
-    ++k;
   }
   const PoseScans& p = pose_scans();
   for (const Scan& one : p.scans) map.integrate(one, nullptr);
@@ -149,7 +156,7 @@ void BM_IntegrateComplete(benchmark::State& state) {
   for (const Scan& one : p.scans) {
     for (const ScanCell& c : one.cells) {
       ++cells;
-      listed += !c.outside() && !map.complete(c.ix >> Tile::kShift, c.iy >> Tile::kShift);
+      listed += !c.outside() && !CompleteTilesProbe::complete(map, c.ix >> Tile::kShift, c.iy >> Tile::kShift);
     }
   }
   std::size_t k = 0;

@@ -2,7 +2,9 @@
 // The geometry of a range-sensor fan, shared by the sensor that produces a
 // scan and the local map that consumes it: both must trace the same rays.
 
+#include <bit>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -45,7 +47,14 @@ struct ScanCell {
   std::uint16_t ix = kOutside;
   std::uint16_t iy = kOutside;
   [[nodiscard]] bool outside() const { return ix == kOutside; }
+  /// iy << 16 | ix: one word, as the cell sits in memory (see below)
+  [[nodiscard]] std::uint32_t word() const {
+    return static_cast<std::uint32_t>(iy) << 16 | static_cast<std::uint32_t>(ix);
+  }
 };
+// so a run of cells can be read as words, four to a 16-byte load
+static_assert(sizeof(ScanCell) == 4 && offsetof(ScanCell, ix) == 0 && offsetof(ScanCell, iy) == 2 &&
+              std::endian::native == std::endian::little);
 
 /// One scan, as the sensor produced it: per beam its reading and, in order,
 /// the grid cells the beam entered up to its end point (the last one holds

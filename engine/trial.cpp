@@ -189,10 +189,10 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   s.bumps.assign(n, 0);
   s.control_steps.assign(n, 0);
   s.share.assign(n, {});
-  // with a noise-free sensor, integrating a scan skips the tiles its map
-  // has complete (LocalMap::track_complete)
+  // with an exact sensor, integrating a scan skips the tiles its map has
+  // complete (LocalMap::track_complete)
   LocalMap blank(geo);
-  if (world.sensor.noise_sigma_m <= 0.0) blank.track_complete(world.tile_free.data());
+  if (world.sensor.exact() && options.skip_complete_tiles) blank.track_complete(world.tile_free);
   if (sharing == SharingMode::global) {
     s.maps.push_back(std::move(blank));
   } else {
@@ -525,6 +525,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   prof.scan_bytes_per_robot = scan_bytes / n;
   prof.state_bytes_per_robot = buffer_bytes / n + 8.0 * 8 + 4 * 8 + 3 + settle.memory_bytes() / n;
   prof.world_bytes = static_cast<double>(world.grid.cells().size() + world.reachable.size() +
+                                         world.tile_free.size() * sizeof(std::uint16_t) +
                                          coverage_count.memory_bytes());
   result.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
   return result;

@@ -75,6 +75,19 @@ std::vector<Pose> start_positions(const Spec& spec, const OccupancyGrid& grid,
   return out;
 }
 
+std::vector<std::uint16_t> ground_free_per_tile(const OccupancyGrid& truth) {
+  const GridGeometry& g = truth.geometry();
+  const int tiles_x = tiles_across(g.width);
+  std::vector<std::uint16_t> out(static_cast<std::size_t>(tiles_x) * tiles_across(g.height), 0);
+  const std::uint8_t* wall = truth.cells().data();
+  for (int iy = 0; iy < g.height; ++iy) {
+    std::uint16_t* row = out.data() + static_cast<std::size_t>(iy >> Tile::kShift) * tiles_x;
+    const std::uint8_t* w = wall + static_cast<std::size_t>(iy) * g.width;
+    for (int ix = 0; ix < g.width; ++ix) row[ix >> Tile::kShift] += w[ix] == 0;
+  }
+  return out;
+}
+
 World prepare_world(const Spec& spec) {
   OccupancyGrid grid = load_map(spec);
   std::string label = spec.map;

@@ -21,7 +21,7 @@ struct World {
   std::vector<std::uint8_t> reachable; ///< (cells) free and reachable from the start
   std::int64_t reachable_free = 0;     ///< count of reachable cells
   std::vector<Pose> start;             ///< (robots) nominal start poses
-  std::vector<std::uint16_t> tile_free; ///< (map tiles) free cells of each, LocalMap::track_complete
+  std::vector<std::uint16_t> tile_free; ///< (map tiles) ground_free_per_tile(grid)
   sensors::RangeSensorModel sensor;
   agents::ForceParams forces;
   agents::MotionParams motion;
@@ -39,6 +39,10 @@ struct World {
 /// wall. The first n points for any n are the start of the same list.
 [[nodiscard]] std::vector<Pose> start_positions(const Spec& spec, const OccupancyGrid& grid,
                                                 std::int64_t count);
+
+/// Cells free in the ground truth, per 32 x 32-cell map tile (tile index
+/// ty * tiles_across(width) + tx), for LocalMap::track_complete.
+[[nodiscard]] std::vector<std::uint16_t> ground_free_per_tile(const OccupancyGrid& truth);
 
 /// Builds the world; throws InputError for a bad map or a swarm that does not fit.
 [[nodiscard]] World prepare_world(const Spec& spec);

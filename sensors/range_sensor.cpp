@@ -147,7 +147,7 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
     out.cells.insert(out.cells.end(), t_cells_.data(), w);
     std::uint8_t kind = wall_hit ? kHitWall : (t_robot <= max_range ? kHitRobot : kHitNone);
     // noise perturbs returns; a beam that met nothing stays a no-return
-    if (model.noise_sigma_m > 0.0 && kind != kHitNone) {
+    if (!model.exact() && kind != kHitNone) {
       d = std::clamp(d + model.noise_sigma_m * noise.normal(tick, k), 0.0, max_range);
       if (d >= max_range) kind = kHitNone;
       out.cells.resize(first);

@@ -18,6 +18,12 @@ struct RangeSensorModel {
   double robot_radius_m = 0.06;
   double noise_sigma_m = 0.0;
   double dropout = 0.0;
+
+  /// Whether every reading is exact (dropped beams aside): each beam's
+  /// cells before its end point are free in the ground truth, and a wall
+  /// hit ends on a wall cell. Maps fed only by such scans never hold a
+  /// ground-truth wall FREE or a free cell WALL (LocalMap::track_complete).
+  [[nodiscard]] bool exact() const { return noise_sigma_m <= 0.0; }
 };
 
 /// Where the other robots are (the world's poses, read-only during sensing).

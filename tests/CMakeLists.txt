@@ -22,7 +22,6 @@ add_executable(swarmex_tests
   e2e/report_cli_test.cpp
   sensors/range_sensor_test.cpp
   agents/local_map_test.cpp
-  agents/complete_tiles_test.cpp
   agents/tile_test.cpp
   agents/controllers_test.cpp
   comms/sharing_test.cpp

@@ -1,9 +1,13 @@
 #include "agents/local_map.h"
 
 #include <catch2/catch.hpp>
+#include <numbers>
 #include <random>
 
 #include "engine/raycast.h"
+#include "engine/spatial_index.h"
+#include "engine/world.h"
+#include "sensors/range_sensor.h"
 
 using namespace swarmex;
 
@@ -176,4 +180,161 @@ TEST_CASE("apply reports exactly the cells that rose", "[local_map]") {
   CHECK(ch[0].after == kFree);
   CHECK(ch[1].cell == 6);
   CHECK(m.known_tiles() == 1);
+}
+
+// --- complete tiles (LocalMap::track_complete) ---
+
+namespace {
+
+// 5 x 3 tiles, the last column and row of tiles cut short by the grid's
+// edge; random blocks inside, and a wall round the edge for odd seeds (for
+// even ones beams end outside the grid)
+OccupancyGrid cluttered(std::uint32_t seed) {
+  const GridGeometry geo{150, 80, 0.02};
+  OccupancyGrid g(geo);
+  for (int ix = 0; ix < geo.width && seed % 2 == 1; ++ix) {
+    g.set_wall(ix, 0, true);
+    g.set_wall(ix, geo.height - 1, true);
+  }
+  for (int iy = 0; iy < geo.height && seed % 2 == 1; ++iy) {
+    g.set_wall(0, iy, true);
+    g.set_wall(geo.width - 1, iy, true);
+  }
+  std::mt19937 rng(seed);
+  for (int b = 0; b < 12; ++b) {
+    const int x0 = 5 + static_cast<int>(rng() % (geo.width - 15));
+    const int y0 = 5 + static_cast<int>(rng() % (geo.height - 15));
+    const int side = 2 + static_cast<int>(rng() % 8);
+    for (int iy = y0; iy < y0 + side; ++iy) {
+      for (int ix = x0; ix < x0 + side; ++ix) g.set_wall(ix, iy, true);
+    }
+  }
+  return g;
+}
+
+// calls f(ix, iy) for every grid cell of tile (tx, ty)
+template <class F>
+void for_each_cell_of_tile(const GridGeometry& g, int tx, int ty, F&& f) {
+  for (int iy = ty * Tile::kSize; iy < std::min(g.height, (ty + 1) * Tile::kSize); ++iy) {
+    for (int ix = tx * Tile::kSize; ix < std::min(g.width, (tx + 1) * Tile::kSize); ++ix) f(ix, iy);
+  }
+}
+
+// every cell free in the ground truth is FREE in the map, tile by tile
+bool complete_by_hand(const LocalMap& m, const OccupancyGrid& truth, int tx, int ty) {
+  bool all = true;
+  for_each_cell_of_tile(truth.geometry(), tx, ty, [&](int ix, int iy) {
+    all = all && (truth.is_wall(ix, iy) || m.at(truth.geometry().index(ix, iy)) == kFree);
+  });
+  return all;
+}
+
+}  // namespace
+
+// what the simulator knows of a map's complete tiles, for these tests
+struct swarmex::CompleteTilesProbe {
+  static bool complete(const LocalMap& m, int tx, int ty) { return m.complete(tx, ty); }
+};
+
+TEST_CASE("ground-truth free cells are counted per tile, edge tiles cut short", "[local_map][complete]") {
+  const OccupancyGrid truth = cluttered(3);
+  const std::vector<std::uint16_t> counts = ground_free_per_tile(truth);
+  const GridGeometry& g = truth.geometry();
+  const int tiles_x = tiles_across(g.width), tiles_y = tiles_across(g.height);
+  REQUIRE(tiles_x == 5);
+  REQUIRE(tiles_y == 3);
+  REQUIRE(counts.size() == 15u);
+  for (int ty = 0; ty < tiles_y; ++ty) {
+    for (int tx = 0; tx < tiles_x; ++tx) {
+      int free = 0;
+      for_each_cell_of_tile(g, tx, ty, [&](int ix, int iy) { free += !truth.is_wall(ix, iy); });
+      CHECK(counts[ty * tiles_x + tx] == free);
+    }
+  }
+}
+
+TEST_CASE("skipping complete tiles changes no map and no change list", "[local_map][complete]") {
+  const std::uint32_t seed = GENERATE(1u, 2u, 3u, 4u);
+  INFO("seed " << seed);
+  const OccupancyGrid truth = cluttered(seed);
+  const GridGeometry& g = truth.geometry();
+  const std::vector<std::uint16_t> free_cells = ground_free_per_tile(truth);
+  const double deg = std::numbers::pi / 180;
+  // an exact sensor, with beams dropped now and then
+  const sensors::RangeSensorModel model{BeamFan(35, -170 * deg, 10 * deg, 2.0), 0.06, 0.0, 0.2};
+  REQUIRE(model.exact());
+  const RandomStream noise(seed, 0, Purpose::range_noise), drop(seed, 0, Purpose::beam_dropout);
+  // two robots, each with a tracking map (copies of one, as a trial makes
+  // them) and a plain one; every few scans the tracking maps merge each
+  // other, as range sharing does. Other robots' bodies stand about, so
+  // some beams end on a body.
+  const int robots = 2;
+  LocalMap tracking(g);
+  tracking.track_complete(free_cells);
+  std::vector<LocalMap> tracked(robots, tracking), plain(robots, LocalMap(g));
+  std::mt19937 rng(seed);
+  auto free_pose = [&] {
+    int ix, iy;
+    do {
+      ix = static_cast<int>(rng() % g.width);
+      iy = static_cast<int>(rng() % g.height);
+    } while (truth.is_wall(ix, iy));
+    return Pose{g.center_x(ix), g.center_y(iy), (rng() % 3600) * 0.1 * deg};
+  };
+  std::vector<double> bx, by;
+  for (int b = 0; b < 6; ++b) {
+    const Pose p = free_pose();
+    bx.push_back(p.x);
+    by.push_back(p.y);
+  }
+  SpatialIndex index;
+  index.build(bx.data(), by.data(), static_cast<int>(bx.size()), 1.0, g.width_m(), g.height_m());
+  const sensors::RobotBodies bodies{bx.data(), by.data(), &index, 0.06};
+  std::vector<int> scratch;
+  std::int64_t skipped = 0;
+  int complete_seen = 0, robot_hits = 0, dropped = 0, outside = 0;
+  for (int k = 0; k < 600; ++k) {
+    const int i = k % robots;
+    Scan scan;
+    sensors::scan(model, truth, bodies, -1, free_pose(), noise, drop, static_cast<std::uint64_t>(k), scan,
+                  scratch);
+    // the cells integrate() may skip: those in tiles complete beforehand
+    for (int b = 0; b < static_cast<int>(scan.hit.size()); ++b) {
+      robot_hits += scan.hit[b] == kHitRobot;
+      dropped += scan.hit[b] == kHitDropped;
+      outside += scan.end[b] > scan.begin_of(b) && scan.cells[scan.end[b] - 1].outside();
+      for (int c = scan.begin_of(b); c + 1 < scan.end[b]; ++c) {
+        skipped += CompleteTilesProbe::complete(tracked[i], scan.cells[c].ix >> Tile::kShift,
+                                                scan.cells[c].iy >> Tile::kShift);
+      }
+    }
+    std::vector<CellChange> with, without;
+    tracked[i].integrate(scan, &with);
+    plain[i].integrate(scan, &without);
+    REQUIRE(with.size() == without.size());
+    for (std::size_t c = 0; c < with.size(); ++c) {
+      REQUIRE(with[c].cell == without[c].cell);
+      REQUIRE(with[c].before == without[c].before);
+      REQUIRE(with[c].after == without[c].after);
+    }
+    if (k % 25 == 24) {
+      tracked[i].join(tracked[1 - i], nullptr);
+      plain[i].join(plain[1 - i], nullptr);
+    }
+    REQUIRE(tracked[i].dense() == plain[i].dense());
+    for (int ty = 0; ty < tracked[i].tiles_y(); ++ty) {
+      for (int tx = 0; tx < tracked[i].tiles_x(); ++tx) {
+        const bool complete = CompleteTilesProbe::complete(tracked[i], tx, ty);
+        REQUIRE(complete == complete_by_hand(tracked[i], truth, tx, ty));
+        REQUIRE_FALSE(CompleteTilesProbe::complete(plain[i], tx, ty));
+        complete_seen += complete;
+      }
+    }
+  }
+  // every case came up, and the skip was exercised on a good share of cells
+  CHECK(robot_hits > 0);
+  CHECK(dropped > 0);
+  CHECK((seed % 2 == 1 || outside > 0));
+  CHECK(complete_seen > 0);
+  CHECK(skipped > 10000);
 }

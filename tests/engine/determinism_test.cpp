@@ -47,3 +47,26 @@ TEST_CASE("results are identical on 1, 2 and 8 threads, repeatedly", "[determini
     }
   }
 }
+
+TEST_CASE("with an exact sensor, skipping complete tiles changes nothing, on any thread count",
+          "[determinism][complete]") {
+  // no range noise, so maps track their complete tiles; beams still drop,
+  // end on robot bodies, and (range) maps merge through RangeSharing
+  for (const char* mode : {"none", "range", "global"}) {
+    const World w = prepare_world(parse_scenario(
+        "", "det", {"robots=24", "time_limit_s=60", std::string("sharing.mode=") + mode,
+                    "sensor.dropout=0.05", "robot.actuation_noise=0.05", "start.spacing_m=0.25"}));
+    REQUIRE(w.sensor.exact());
+    TrialOptions opt;
+    opt.grain = 1;
+    opt.trace = true;
+    TrialOptions plain = opt;
+    plain.skip_complete_tiles = false;
+    const TrialResult ref = with_threads(1, [&] { return run_trial(w, 7, plain); });
+    for (int threads : {1, 2, 8}) {
+      const TrialResult r = with_threads(threads, [&] { return run_trial(w, 7, opt); });
+      INFO(mode << " on " << threads << " threads");
+      CHECK(first_difference(ref, r) == "");
+    }
+  }
+}
