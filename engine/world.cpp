@@ -1,11 +1,13 @@
 #include "engine/world.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
 
 #include "engine/calibration.h"
 #include "engine/error.h"
+#include "engine/parallel.h"
 #include "engine/png_io.h"
 #include "scenarios/generators/map_generators.h"
 
@@ -80,11 +82,14 @@ std::vector<std::uint16_t> ground_free_per_tile(const OccupancyGrid& truth) {
   const int tiles_x = tiles_across(g.width);
   std::vector<std::uint16_t> out(static_cast<std::size_t>(tiles_x) * tiles_across(g.height), 0);
   const std::uint8_t* wall = truth.cells().data();
-  for (int iy = 0; iy < g.height; ++iy) {
-    std::uint16_t* row = out.data() + static_cast<std::size_t>(iy >> Tile::kShift) * tiles_x;
-    const std::uint8_t* w = wall + static_cast<std::size_t>(iy) * g.width;
-    for (int ix = 0; ix < g.width; ++ix) row[ix >> Tile::kShift] += w[ix] == 0;
-  }
+  // a row of tiles at a time, on all threads (each writes its own counts)
+  for_each_index(tiles_across(g.height), 1, [&](int ty) {
+    std::uint16_t* row = out.data() + static_cast<std::size_t>(ty) * tiles_x;
+    for (int iy = ty << Tile::kShift; iy < std::min(g.height, (ty + 1) << Tile::kShift); ++iy) {
+      const std::uint8_t* w = wall + static_cast<std::size_t>(iy) * g.width;
+      for (int ix = 0; ix < g.width; ++ix) row[ix >> Tile::kShift] += w[ix] == 0;
+    }
+  });
   return out;
 }
 
