@@ -74,14 +74,15 @@ void LocalMap::note_tile(int b, int slot) {
   const std::uint64_t bit = std::uint64_t{1} << (slot & 63);
   if (t.frontiers > 0) blk.frontier_mask[slot >> 6] |= bit;
   else blk.frontier_mask[slot >> 6] &= ~bit;
-  if (free_cells_ != nullptr) {
+  // a complete tile stays complete: under track_complete's condition no
+  // FREE cell falls
+  if (free_cells_ != nullptr && (blk.complete_mask[slot >> 6] & bit) == 0) {
     const int need = free_cells_[tile_index(b, slot)];
     int free = 0;
-    if (t.known >= need) {
+    if (t.known - t.frontiers >= need) {  // (FREE cells are known and not FRONTIER)
       for (std::uint64_t r : t.rows) free += std::popcount(free_lanes(r));
     }
     if (free == need) blk.complete_mask[slot >> 6] |= bit;
-    else blk.complete_mask[slot >> 6] &= ~bit;
   }
 }
 
