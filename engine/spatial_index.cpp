@@ -1,6 +1,8 @@
 #include "engine/spatial_index.h"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 
 namespace swarmex {
 
@@ -29,7 +31,30 @@ void SpatialIndex::within(double x, double y, double r, int self, const double* 
   for_each_candidate(x, y, r, [&](int j) {
     if (j != self && near(x, y, r2, px[j], py[j])) out.push_back(j);
   });
-  std::sort(out.begin(), out.end());
+  sort_ids(out);
+}
+
+void SpatialIndex::sort_ids(std::vector<int>& ids) {
+  // many ids within a narrow range (a dense swarm): a bit a candidate id,
+  // read back in order, instead of a comparison sort (ids are distinct)
+  if (ids.size() > 32) {
+    const auto [lo, hi] = std::minmax_element(ids.begin(), ids.end());
+    const int base = *lo & ~63;
+    const std::size_t words = static_cast<std::size_t>((*hi - base) / 64 + 1);
+    if (words <= 2 * ids.size()) {
+      thread_local std::vector<std::uint64_t> bits;
+      bits.assign(words, 0);
+      for (int id : ids) bits[static_cast<std::size_t>(id - base) / 64] |= std::uint64_t{1} << ((id - base) & 63);
+      ids.clear();
+      for (std::size_t w = 0; w < words; ++w) {
+        for (std::uint64_t m = bits[w]; m != 0; m &= m - 1) {
+          ids.push_back(base + static_cast<int>(64 * w) + std::countr_zero(m));
+        }
+      }
+      return;
+    }
+  }
+  std::sort(ids.begin(), ids.end());
 }
 
 void SpatialIndex::keep_within(double x, double y, double r, const double* px, const double* py,

@@ -43,6 +43,8 @@ class SpatialIndex {
                           std::vector<int>& ids);
 
  private:
+  // ascending, as std::sort would leave them (the ids are distinct)
+  static void sort_ids(std::vector<int>& ids);
   [[nodiscard]] static bool near(double x, double y, double r2, double px, double py) {
     const double dx = px - x;
     const double dy = py - y;

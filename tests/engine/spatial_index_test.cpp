@@ -49,3 +49,30 @@ TEST_CASE("neighbour queries equal brute force, and filtering a wider query equa
     }
   }
 }
+
+TEST_CASE("query results come in id order, however the ids of a crowd are spread", "[spatial_index]") {
+  // 20,000 points: every 500th in a crowd around (10, 10), so a query there
+  // finds 40 ids spread over the whole range; the rest far apart
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> near_centre(9.5, 10.5), far(30.0, 200.0);
+  std::vector<double> x, y;
+  for (int k = 0; k < 20000; ++k) {
+    const bool crowd = k % 500 == 0;
+    x.push_back(crowd ? near_centre(rng) : far(rng));
+    y.push_back(crowd ? near_centre(rng) : far(rng));
+  }
+  // and a dense crowd of consecutive ids around (20, 20)
+  for (int k = 0; k < 200; ++k) {
+    x.push_back(19.0 + 0.1 * (k % 20));
+    y.push_back(19.0 + 0.1 * (k / 20));
+  }
+  SpatialIndex index;
+  index.build(x.data(), y.data(), static_cast<int>(x.size()), 1.0, 200.0, 200.0);
+  for (int self : {0, 500, 20000, 20105}) {
+    std::vector<int> got;
+    index.within(x[self], y[self], 2.0, self, x.data(), y.data(), got);
+    INFO("self " << self);
+    CHECK(got.size() > 32);
+    CHECK(got == brute_within(x, y, self, 2.0));
+  }
+}
