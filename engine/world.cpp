@@ -87,7 +87,12 @@ std::vector<std::uint16_t> ground_free_per_tile(const OccupancyGrid& truth) {
     std::uint16_t* row = out.data() + static_cast<std::size_t>(ty) * tiles_x;
     for (int iy = ty << Tile::kShift; iy < std::min(g.height, (ty + 1) << Tile::kShift); ++iy) {
       const std::uint8_t* w = wall + static_cast<std::size_t>(iy) * g.width;
-      for (int ix = 0; ix < g.width; ++ix) row[ix >> Tile::kShift] += w[ix] == 0;
+      for (int tx = 0; tx < tiles_x; ++tx) {
+        const int x0 = tx << Tile::kShift, n = std::min(Tile::kSize, g.width - x0);
+        int walls = 0;  // (a plain count, which vectorises)
+        for (int k = 0; k < n; ++k) walls += w[x0 + k] != 0;
+        row[tx] = static_cast<std::uint16_t>(row[tx] + n - walls);
+      }
     }
   });
   return out;
