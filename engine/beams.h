@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 namespace swarmex {
@@ -44,8 +45,12 @@ struct BeamFan {
 /// cells a side), or the world's edge.
 struct ScanCell {
   static constexpr std::uint16_t kOutside = 0xFFFF;
-  std::uint16_t ix = kOutside;
-  std::uint16_t iy = kOutside;
+  // no default values: a trivial type, so a scan's cells are copied as
+  // bytes, not one by one
+  std::uint16_t ix;
+  std::uint16_t iy;
+  /// The cell past the world's edge.
+  [[nodiscard]] static constexpr ScanCell edge() { return {kOutside, kOutside}; }
   [[nodiscard]] bool outside() const { return ix == kOutside; }
   /// iy << 16 | ix: one word, as the cell sits in memory (see below)
   [[nodiscard]] std::uint32_t word() const {
@@ -55,6 +60,7 @@ struct ScanCell {
 // so a run of cells can be read as words, four to a 16-byte load
 static_assert(sizeof(ScanCell) == 4 && offsetof(ScanCell, ix) == 0 && offsetof(ScanCell, iy) == 2 &&
               std::endian::native == std::endian::little);
+static_assert(std::is_trivial_v<ScanCell>);
 
 /// One scan, as the sensor produced it: per beam its reading and, in order,
 /// the grid cells the beam entered up to its end point (the last one holds
