@@ -135,28 +135,37 @@ class LocalMap {
   template <class Near, class Far>
   void for_each_frontier_near_far(double x, double y, double far_m, Near&& near, Far&& far) const {
     const double res = geometry_.resolution_m, side = Tile::kSize * res, far2 = far_m * far_m;
+    constexpr int kAhead = 4;  // tiles whose headers are fetched ahead
+    int slots[kBlockTiles];
     for (int b : block_list_) {
       const Block& blk = *blocks_[b];
+      // the block's frontier tiles in order; each tile's header is fetched a
+      // few tiles ahead (the tiles lie far apart in memory, and reading one
+      // would otherwise wait for it)
+      int n = 0;
       for (int w = 0; w < kBlockTiles / 64; ++w) {
-        for (std::uint64_t m = blk.frontier_mask[w]; m != 0; m &= m - 1) {
-          const int s = w * 64 + std::countr_zero(m);
-          const int t = tile_index(b, s);
-          const int x0 = (t % tiles_x_) << Tile::kShift;
-          const int y0 = (t / tiles_x_) << Tile::kShift;
-          const Tile& tile = *blk.tiles[s].get();
-          const double dx = std::max({0.0, x0 * res - x, x - (x0 * res + side)});
-          const double dy = std::max({0.0, y0 * res - y, y - (y0 * res + side)});
-          if (dx * dx + dy * dy > far2) {
-            const double n = tile.frontiers;
-            far((x0 + tile.frontier_col_sum / n + 0.5) * res, (y0 + tile.frontier_row_sum / n + 0.5) * res,
-                tile.frontiers);
-            continue;
-          }
-          for (std::uint32_t rm = tile.frontier_rows; rm != 0; rm &= rm - 1) {
-            const int row = std::countr_zero(rm);
-            for (std::uint64_t l = frontier_lanes(tile.rows[row]); l != 0; l &= l - 1) {
-              near(geometry_.center_x(x0 + std::countr_zero(l) / 2), geometry_.center_y(y0 + row));
-            }
+        for (std::uint64_t m = blk.frontier_mask[w]; m != 0; m &= m - 1) slots[n++] = w * 64 + std::countr_zero(m);
+      }
+      for (int i = 0; i < std::min(n, kAhead); ++i) __builtin_prefetch(blk.tiles[slots[i]].get());
+      const int bx = (b % blocks_x_) << kBlockShift, by = (b / blocks_x_) << kBlockShift;
+      for (int i = 0; i < n; ++i) {
+        if (i + kAhead < n) __builtin_prefetch(blk.tiles[slots[i + kAhead]].get());
+        const int s = slots[i];
+        const int x0 = (bx + (s & ((1 << kBlockShift) - 1))) << Tile::kShift;
+        const int y0 = (by + (s >> kBlockShift)) << Tile::kShift;
+        const Tile& tile = *blk.tiles[s].get();
+        const double dx = std::max({0.0, x0 * res - x, x - (x0 * res + side)});
+        const double dy = std::max({0.0, y0 * res - y, y - (y0 * res + side)});
+        if (dx * dx + dy * dy > far2) {
+          const double count = tile.frontiers;
+          far((x0 + tile.frontier_col_sum / count + 0.5) * res, (y0 + tile.frontier_row_sum / count + 0.5) * res,
+              tile.frontiers);
+          continue;
+        }
+        for (std::uint32_t rm = tile.frontier_rows; rm != 0; rm &= rm - 1) {
+          const int row = std::countr_zero(rm);
+          for (std::uint64_t l = frontier_lanes(tile.rows[row]); l != 0; l &= l - 1) {
+            near(geometry_.center_x(x0 + std::countr_zero(l) / 2), geometry_.center_y(y0 + row));
           }
         }
       }
