@@ -51,6 +51,10 @@ struct ScanCell {
   std::uint16_t iy;
   /// The cell past the world's edge.
   [[nodiscard]] static constexpr ScanCell edge() { return {kOutside, kOutside}; }
+  /// Cell (ix, iy) as a traversal visits it: grid index `cell`, or -1 past the edge.
+  [[nodiscard]] static ScanCell visited(std::int32_t cell, int ix, int iy) {
+    return cell < 0 ? edge() : ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)};
+  }
   [[nodiscard]] bool outside() const { return ix == kOutside; }
   /// iy << 16 | ix: one word, as the cell sits in memory (see below)
   [[nodiscard]] std::uint32_t word() const {

@@ -35,9 +35,10 @@ StudyPlan make_plan(const Study& study, const Shard& shard) {
     pc.scenario = to_toml(c.spec);
     pc.map_label = is_builtin_map(c.spec.map) ? c.spec.map
                                               : std::filesystem::path(c.spec.map).stem().string();
-    const std::filesystem::path dir = c.spec.base_dir.empty() ? std::filesystem::current_path()
-                                                              : std::filesystem::absolute(c.spec.base_dir);
-    pc.base_dir = dir.lexically_normal().string();
+    // (not normalised: "link/.." must stay what the file system makes of it)
+    pc.base_dir = (c.spec.base_dir.empty() ? std::filesystem::current_path()
+                                           : std::filesystem::absolute(c.spec.base_dir))
+                      .string();
     pc.seconds = static_cast<int>(std::floor(c.spec.time_limit_s + 1e-9)) + 1;
     pc.settings = c.settings;
     p.configs.push_back(std::move(pc));

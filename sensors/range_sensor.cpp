@@ -67,8 +67,7 @@ namespace {
 void trace_cells(const GridGeometry& g, double ox, double oy, double dx, double dy, double d,
                  std::vector<ScanCell>& cells) {
   traverse_ray(g, ox, oy, dx, dy, d, [&](std::int32_t cell, double, int ix, int iy) {
-    cells.push_back(cell < 0 ? ScanCell::edge()
-                             : ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)});
+    cells.push_back(ScanCell::visited(cell, ix, iy));
     return true;
   });
 }
@@ -136,7 +135,7 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
     double d = limit;
     bool wall_hit = false;
     traverse_ray(g, pose.x, pose.y, dx, dy, limit, [&](std::int32_t cell, double t, int ix, int iy) {
-      *w++ = cell < 0 ? ScanCell::edge() : ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)};
+      *w++ = ScanCell::visited(cell, ix, iy);
       if (cell < 0 || wall[cell] != 0) {
         d = t;
         wall_hit = true;

@@ -28,7 +28,7 @@ Scan one_beam(double range, std::uint8_t hit) {
   s.hit[0] = hit;
   if (hit != kHitDropped) {
     traverse_ray(kGeo, 0.51, 0.61, 1.0, 0.0, range, [&](std::int32_t c, double, int ix, int iy) {
-      s.cells.push_back(c < 0 ? ScanCell::edge() : cell_at(ix, iy));
+      s.cells.push_back(ScanCell::visited(c, ix, iy));
       return true;
     });
   }

@@ -219,9 +219,9 @@ TEST_CASE("replay of a study still in its journal finds a map given by a relativ
   write_file(dir + "/sub", "s.toml", "seed = 4\ntrials = 3\n[scenario]\nrobots = 4\nmap = \"m.png\"\n"
                                      "time_limit_s = 10\n");
   // started from `dir` with a relative study path, and unable to write the
-  // HDF5 file (64 KiB at most), so only the journal is left, as while the
-  // study runs
-  const std::string cmd = "cd " + dir + " && bash -c \"trap '' XFSZ; ulimit -f 64; " + swarmex_bin() +
+  // HDF5 file (40 KiB at most, against about 65 KiB: one 500 x 500 map),
+  // so only the journal is left, as while the study runs
+  const std::string cmd = "cd " + dir + " && bash -c \"trap '' XFSZ; ulimit -f 40; " + swarmex_bin() +
                           " study --quiet sub/s.toml --out " + dir + "/o.h5\" > /dev/null 2>&1";
   CHECK(std::system(cmd.c_str()) != 0);
   REQUIRE_FALSE(fs::exists(dir + "/o.h5"));

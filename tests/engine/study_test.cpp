@@ -5,6 +5,10 @@
 #include <fstream>
 #include <set>
 
+#include <xxhash.h>
+
+#include <cstring>
+
 #include "engine/error.h"
 #include "engine/journal.h"
 #include "engine/study_file.h"
@@ -151,6 +155,50 @@ TEST_CASE("the journal keeps every whole record and drops a torn one", "[study][
   REQUIRE(read->records.size() == 3);
   CHECK(read->records[2].config == 1);
   CHECK_FALSE(read_journal(dir + "/none"));
+}
+
+TEST_CASE("the journal keeps each configuration's map directory, and reads journals without it",
+          "[study][journal]") {
+  const std::string dir = test::temp_dir("journal-base-dir");
+  const Study study = parse_study(kStudy, "st.toml", "some/dir");
+  StudyPlan plan = make_plan(study, Shard{});
+  REQUIRE_FALSE(plan.configs.empty());
+  CHECK(std::filesystem::path(plan.configs[0].base_dir).is_absolute());
+  for (std::size_t c = 0; c < plan.configs.size(); ++c) plan.configs[c].base_dir = "/d" + std::to_string(c);
+  const std::string path = dir + "/j";
+  { Journal j = Journal::create(path, plan); }
+  auto read = read_journal(path);
+  REQUIRE(read);
+  for (std::size_t c = 0; c < plan.configs.size(); ++c) CHECK(read->plan.configs[c].base_dir == "/d" + std::to_string(c));
+  // the directory is this machine's: plans that differ only there are one study
+  StudyPlan elsewhere = plan;
+  for (PlannedConfig& pc : elsewhere.configs) pc.base_dir = "/elsewhere";
+  CHECK(plan.same_study(elsewhere));
+  // a journal of an earlier engine: the plan frame without the trailing
+  // directories (each a 64-bit length and its bytes), checksum redone
+  std::string bytes;
+  {
+    std::ifstream f(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  }
+  const std::size_t head = bytes.find('\n') + 1;  // past the magic line
+  std::uint32_t len;
+  std::memcpy(&len, bytes.data() + head + 4, 4);
+  std::size_t trailing = 0;
+  for (const PlannedConfig& pc : plan.configs) trailing += 8 + pc.base_dir.size();
+  const std::uint32_t old_len = len - static_cast<std::uint32_t>(trailing);
+  std::string old = bytes.substr(0, head + 16 + old_len);
+  std::memcpy(old.data() + head + 4, &old_len, 4);
+  const std::uint64_t sum = XXH3_64bits(old.data() + head + 16, old_len);
+  std::memcpy(old.data() + head + 8, &sum, 8);
+  {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f << old;
+  }
+  read = read_journal(path);
+  REQUIRE(read);
+  CHECK(read->plan.same_study(plan));
+  for (const PlannedConfig& pc : read->plan.configs) CHECK(pc.base_dir.empty());
 }
 
 TEST_CASE("a study file round-trips its plan and records", "[study][hdf5]") {
