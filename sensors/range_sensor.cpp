@@ -135,7 +135,9 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
     double d = limit;
     bool wall_hit = false;
     traverse_ray(g, pose.x, pose.y, dx, dy, limit, [&](std::int32_t cell, double t, int ix, int iy) {
-      *w++ = ScanCell::visited(cell, ix, iy);
+      // (ScanCell::visited spelt out: through the call GCC lays this loop
+      // out about 10% slower, BM_Scan 6.35 against 5.77 us)
+      *w++ = cell < 0 ? ScanCell::edge() : ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)};
       if (cell < 0 || wall[cell] != 0) {
         d = t;
         wall_hit = true;
