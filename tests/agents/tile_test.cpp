@@ -55,18 +55,24 @@ TEST_CASE("a merged tile is shared, and a later change copies it first", "[tile]
 }
 
 TEST_CASE("frontier cells are listed by block, tile, row and column", "[tile]") {
-  const GridGeometry geo{600, 100, 0.02};
+  // two blocks of 16 x 16 tiles across (the second sticking out past the
+  // edge) and two up: cells in the block above come after both below
+  const GridGeometry geo{600, 700, 0.02};
   LocalMap m(geo);
   const CellUpdate f[] = {{geo.index(590, 1), kFrontier}, {geo.index(40, 2), kFrontier},
-                          {geo.index(7, 2), kFrontier}, {geo.index(9, 0), kFrontier}};
-  m.apply(f, 4, nullptr);
+                          {geo.index(7, 2), kFrontier},   {geo.index(9, 0), kFrontier},
+                          {geo.index(3, 650), kFrontier}, {geo.index(580, 520), kFrontier},
+                          {geo.index(100, 515), kFrontier}};
+  m.apply(f, 7, nullptr);
   std::vector<std::pair<double, double>> got;
   m.for_each_frontier([&](double x, double y) { got.emplace_back(x, y); });
   const std::vector<std::pair<double, double>> want = {
-      {geo.center_x(9), geo.center_y(0)}, {geo.center_x(7), geo.center_y(2)},
-      {geo.center_x(40), geo.center_y(2)}, {geo.center_x(590), geo.center_y(1)}};
+      {geo.center_x(9), geo.center_y(0)},     {geo.center_x(7), geo.center_y(2)},
+      {geo.center_x(40), geo.center_y(2)},    {geo.center_x(590), geo.center_y(1)},
+      {geo.center_x(100), geo.center_y(515)}, {geo.center_x(3), geo.center_y(650)},
+      {geo.center_x(580), geo.center_y(520)}};
   CHECK(got == want);
-  CHECK(m.frontier_count() == 4);
+  CHECK(m.frontier_count() == 7);
 }
 
 TEST_CASE("a tile's counts, frontier sums and frontier rows always match its cells", "[tile]") {
