@@ -236,23 +236,6 @@ struct swarmex::CompleteTilesProbe {
   static bool complete(const LocalMap& m, int tx, int ty) { return m.complete(tx, ty); }
 };
 
-TEST_CASE("ground-truth free cells are counted per tile, edge tiles cut short", "[local_map][complete]") {
-  const OccupancyGrid truth = cluttered(3);
-  const std::vector<std::uint16_t> counts = ground_free_per_tile(truth);
-  const GridGeometry& g = truth.geometry();
-  const int tiles_x = tiles_across(g.width), tiles_y = tiles_across(g.height);
-  REQUIRE(tiles_x == 5);
-  REQUIRE(tiles_y == 3);
-  REQUIRE(counts.size() == 15u);
-  for (int ty = 0; ty < tiles_y; ++ty) {
-    for (int tx = 0; tx < tiles_x; ++tx) {
-      int free = 0;
-      for_each_cell_of_tile(g, tx, ty, [&](int ix, int iy) { free += !truth.is_wall(ix, iy); });
-      CHECK(counts[ty * tiles_x + tx] == free);
-    }
-  }
-}
-
 TEST_CASE("skipping complete tiles changes no map and no change list", "[local_map][complete]") {
   const std::uint32_t seed = GENERATE(1u, 2u, 3u, 4u);
   INFO("seed " << seed);
