@@ -1,5 +1,7 @@
 // Micro benchmarks (Google Benchmark) for the three inner loops: the grid
-// traversal of one scan, the map join of a tile, the frontier force sum.
+// traversal of one scan, the map join of a tile, the frontier force sum;
+// and what two threads get from this machine's shared caches (the scan and
+// a pointer chase, alone and with a second thread doing the same).
 //
 //   build/bench/micro [--benchmark_filter=...]
 
@@ -83,7 +85,30 @@ void BM_Scan(benchmark::State& state) {
   }
   state.SetItemsProcessed(cells);
 }
-BENCHMARK(BM_Scan);
+// (threads:2: two threads scan at once, each on its own; items_per_second
+// counts both, so over threads:1's it is the speed-up that two threads
+// doing wholly independent work get on this machine)
+BENCHMARK(BM_Scan)->Threads(1)->Threads(2)->UseRealTime();
+
+// a chain of dependent loads through a random cycle over `KiB` of memory,
+// one thread alone or two at once, each on its own cycle: how much a
+// second busy thread slows the first through the caches the cores share
+void BM_MemoryChase(benchmark::State& state) {
+  const std::size_t n = static_cast<std::size_t>(state.range(0)) * 1024 / sizeof(std::uint32_t);
+  std::vector<std::uint32_t> next(n);
+  for (std::size_t i = 0; i < n; ++i) next[i] = static_cast<std::uint32_t>(i);
+  std::mt19937_64 rng(static_cast<std::uint64_t>(state.thread_index()) + 1);
+  for (std::size_t i = n - 1; i > 0; --i) {  // Sattolo: one cycle through every slot
+    std::swap(next[i], next[std::uniform_int_distribution<std::size_t>(0, i - 1)(rng)]);
+  }
+  std::uint32_t at = 0;
+  for (auto _ : state) {
+    for (int k = 0; k < 1024; ++k) at = next[at];
+    benchmark::DoNotOptimize(at);
+  }
+  state.SetItemsProcessed(state.iterations() * 1024);
+}
+BENCHMARK(BM_MemoryChase)->Arg(256)->Arg(2048)->Arg(16384)->Arg(131072)->Threads(1)->Threads(2)->UseRealTime();
 
 // one scan from inside a packed swarm: 400 robots at 0.3 m spacing (as the
 // scale scenarios start) on the open square map, each robot in turn, so

@@ -4,10 +4,14 @@
 // profile and CSV rows (prefix "csv,").
 //
 //   build/bench/scaling [--seconds S] [--rows 100,1000,10000] [--sharing range,global,none]
-//                       [--threads 1,2]
+//                       [--threads 1,2] [--ceiling]
 //
 // floor_s is the floor for the row: every grid cell the beams
-// entered at 2 ns, spread over the threads.
+// entered at 2 ns, spread over the threads. --ceiling also runs, for each
+// thread count T above 1, T trials of the row at once (seeds 1..T, one
+// thread each, one world): wholly independent work, so T x the one-trial
+// time over their wall time is the most any parallel trial could gain on
+// this machine, against which the trial's own speed-up is printed.
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -18,6 +22,7 @@
 #include <cstring>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "engine/parallel.h"
@@ -40,13 +45,16 @@ struct Row {
 };
 
 struct Measured {
+  double trial = 0;  // the trial (or the independent trials) alone, without building the world
   double wall = 0, rtf = 0, scans_per_s = 0, cells_per_s = 0, rss_mib = 0;
   Profile profile;
   bool ok = false;
 };
 
-// runs one configuration in a child process; the child reports on a pipe
-Measured measure(const Row& row, const std::string& sharing, int threads, double seconds) {
+// runs one configuration in a child process; the child reports on a pipe.
+// `independent`: `threads` trials at once, one thread each, instead of one
+// trial on `threads` threads (the profile is the first trial's)
+Measured measure(const Row& row, const std::string& sharing, int threads, double seconds, bool independent) {
   int fd[2];
   if (pipe(fd) != 0) return {};
   const pid_t pid = fork();
@@ -60,10 +68,22 @@ Measured measure(const Row& row, const std::string& sharing, int threads, double
          "stop.when_explored=false", "stop.when_settled=false"});
     const auto t0 = std::chrono::steady_clock::now();
     const World world = prepare_world(spec);
-    const TrialResult r = with_threads(threads, [&] { return run_trial(world, 1); });
+    const auto t1 = std::chrono::steady_clock::now();
+    std::vector<TrialResult> r(independent ? threads : 1);
+    if (independent) {
+      std::vector<std::thread> runs;
+      for (int k = 0; k < threads; ++k) {
+        runs.emplace_back([&, k] { r[k] = with_threads(1, [&] { return run_trial(world, k + 1); }); });
+      }
+      for (std::thread& t : runs) t.join();
+    } else {
+      r[0] = with_threads(threads, [&] { return run_trial(world, 1); });
+    }
     Measured m;
-    m.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    m.profile = r.profile;
+    const auto t2 = std::chrono::steady_clock::now();
+    m.trial = std::chrono::duration<double>(t2 - t1).count();
+    m.wall = std::chrono::duration<double>(t2 - t0).count();
+    m.profile = r[0].profile;
     m.ok = true;
     if (write(fd[1], &m, sizeof m) != static_cast<ssize_t>(sizeof m)) _exit(1);
     _exit(0);
@@ -92,8 +112,14 @@ int main(int argc, char** argv) {
   std::vector<std::string> threads_arg = {"1", "2"};
   constexpr const char* kUsage =
       "usage: scaling [--seconds S] [--rows 100,1000,10000] [--sharing range,global,none] "
-      "[--threads 1,2]\n";
+      "[--threads 1,2] [--ceiling]\n";
+  bool ceiling = false;
   for (int a = 1; a < argc; a += 2) {
+    if (!std::strcmp(argv[a], "--ceiling")) {
+      ceiling = true;
+      --a;  // a flag: no value follows
+      continue;
+    }
     const bool known = !std::strcmp(argv[a], "--seconds") || !std::strcmp(argv[a], "--rows") ||
                        !std::strcmp(argv[a], "--sharing") || !std::strcmp(argv[a], "--threads");
     if (!known || a + 1 >= argc) {
@@ -115,13 +141,14 @@ int main(int argc, char** argv) {
   const std::vector<Row> all = {{100, 30}, {1000, 100}, {10000, 300}};
   std::printf("%7s %6s %7s %7s %9s %9s %9s %12s %14s %9s   %s\n", "robots", "world", "sharing", "threads",
               "wall_s", "floor_s", "rtf", "scans_per_s", "cells_per_s", "rss_mib", "profile (s): sense map share control move observe");
-  std::vector<std::string> csv;
+  std::vector<std::string> csv, speedups;
   for (const Row& row : all) {
     if (std::find(rows_arg.begin(), rows_arg.end(), std::to_string(row.robots)) == rows_arg.end()) continue;
     for (const std::string& sharing : sharings) {
+      double one_thread_trial = 0;
       for (const std::string& t : threads_arg) {
         const int threads = std::atoi(t.c_str());
-        const Measured m = measure(row, sharing, threads, seconds);
+        const Measured m = measure(row, sharing, threads, seconds, false);
         if (!m.ok) {
           std::printf("%7d %4.0f m %7s %7d   failed\n", row.robots, row.world_m, sharing.c_str(), threads);
           continue;
@@ -143,8 +170,26 @@ int main(int argc, char** argv) {
                       p[kObserve], m.profile.map_bytes_per_robot, m.profile.scan_bytes_per_robot,
                       m.profile.state_bytes_per_robot);
         csv.emplace_back(line);
+        if (threads == 1) one_thread_trial = m.trial;
+        if (ceiling && threads > 1 && one_thread_trial > 0) {
+          const Measured c = measure(row, sharing, threads, seconds, true);
+          if (!c.ok) continue;
+          std::snprintf(line, sizeof line,
+                        "%7d %4.0f m %7s %7d %13.2f %13.2f %13.2f %9.0f%%", row.robots, row.world_m,
+                        sharing.c_str(), threads, one_thread_trial / m.trial,
+                        threads * one_thread_trial / c.trial, c.trial,
+                        100 * (one_thread_trial / m.trial) / (threads * one_thread_trial / c.trial));
+          speedups.emplace_back(line);
+        }
       }
     }
+  }
+  if (!speedups.empty()) {
+    std::printf("\nspeed-up over one thread (trial time, world building left out); ceiling: as many\n"
+                "independent trials at once as threads, each on one thread\n");
+    std::printf("%7s %6s %7s %7s %13s %13s %13s %10s\n", "robots", "world", "sharing", "threads", "speedup",
+                "ceiling", "ceiling_s", "of_ceiling");
+    for (const auto& l : speedups) std::printf("%s\n", l.c_str());
   }
   std::printf("\ncsv,robots,world_m,sharing,threads,wall_s,floor_s,rtf,scans_per_s,cells_per_s,peak_rss_mib,"
               "sense_s,map_s,share_s,control_s,move_s,observe_s,map_bytes_per_robot,scan_bytes_per_robot,"
