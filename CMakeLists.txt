@@ -49,7 +49,7 @@ add_library(swarmex_agents STATIC agents/local_map.cpp agents/controllers.cpp)
 target_link_libraries(swarmex_agents PUBLIC swarmex_core)
 
 add_library(swarmex_comms STATIC comms/sharing.cpp)
-target_link_libraries(swarmex_comms PUBLIC swarmex_agents)
+target_link_libraries(swarmex_comms PUBLIC swarmex_agents PRIVATE PkgConfig::XXHASH)
 
 # engine: the trial runner, metrics, digest and HDF5 / PNG output
 add_library(swarmex_engine STATIC

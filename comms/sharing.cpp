@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
+
+#include <xxhash.h>
 
 namespace swarmex::comms {
 
@@ -17,6 +20,46 @@ std::size_t slot_hash(std::uint64_t key, std::size_t slots) {
   return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> 32) & (slots - 1);
 }
 }  // namespace
+
+void RangeSharing::RoundPool::begin_round() {
+  if (++round_ == 0) {  // (after 2^32 rounds) an entry's round could match again
+    for (Shard& shard : shards_) std::fill(shard.slots.begin(), shard.slots.end(), Entry{});
+    round_ = 1;
+  }
+  open_ = true;
+}
+
+const Tile* RangeSharing::RoundPool::intern(std::int32_t tile, const Tile* t) {
+  const std::uint64_t hash = XXH3_64bits_withSeed(t->rows.data(), sizeof t->rows, static_cast<std::uint64_t>(tile));
+  Shard& shard = shards_[hash % kShards];
+  std::lock_guard<std::mutex> guard(shard.lock);
+  if (shard.round != round_) {  // the shard's entries are all from rounds past
+    shard.round = round_;
+    shard.used = 0;
+  }
+  if (2 * (shard.used + 1) > shard.slots.size()) {  // grow: keep this round's entries
+    std::vector<Entry> old(2 * shard.slots.size());
+    old.swap(shard.slots);
+    for (const Entry& e : old) {
+      if (e.round != round_) continue;
+      std::size_t h = (e.hash >> 8) & (shard.slots.size() - 1);
+      while (shard.slots[h].round == round_) h = (h + 1) & (shard.slots.size() - 1);
+      shard.slots[h] = e;
+    }
+  }
+  for (std::size_t h = (hash >> 8) & (shard.slots.size() - 1);; h = (h + 1) & (shard.slots.size() - 1)) {
+    Entry& e = shard.slots[h];
+    if (e.round != round_) {
+      e = {round_, tile, hash, t};
+      ++shard.used;
+      return t;
+    }
+    if (e.hash == hash && e.tile == tile &&
+        (e.content == t || std::memcmp(e.content->rows.data(), t->rows.data(), sizeof t->rows) == 0)) {
+      return e.content;
+    }
+  }
+}
 
 void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const int* neighbours,
                            int count, std::vector<TileUpdate>& out, ShareStats& stats) {
@@ -102,7 +145,12 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     join_tile(g.best, g.made, o.content);
   }
   for (Group& g : groups_) {
-    if (g.best != g.had) out.push_back({g.tile, keep_joined(g.best, g.made)});
+    if (g.best == g.had) continue;
+    // a tile made here is pooled (it is finished, so others may share it
+    // from now on); one borrowed is someone's already, which other
+    // receivers borrow alike
+    const Tile* pooled = pool_.open() && g.best == g.made.get() ? pool_.intern(g.tile, g.best) : g.best;
+    out.push_back({g.tile, pooled == g.best ? keep_joined(g.best, g.made) : TileRef::share(pooled)});
   }
   groups_.clear();  // drops the tiles made and not kept
   if (offers.capacity() > (1u << 14)) std::vector<Offer>().swap(offers);

@@ -8,7 +8,9 @@
 // join. A joined tile that equals the sender's is shared, not copied
 // (agents/tile.h), and one the receiver already shares costs nothing.
 
+#include <atomic>
 #include <cstdint>
+#include <mutex>
 #include <utility>
 #include <vector>
 
@@ -35,6 +37,12 @@ class RangeSharing {
  public:
   explicit RangeSharing(int robots)
       : last_seen_(static_cast<std::size_t>(robots)) {}
+
+  /// A sharing round: collects between begin_round() and end_round() pool
+  /// their joined tiles; call both while no collect runs, and end the round
+  /// before any map changes. Collects outside a round pool nothing.
+  void begin_round() { pool_.begin_round(); }
+  void end_round() { pool_.end_round(); }
 
   /// For receiver `self`, appends to `out` the new content of every tile
   /// where its neighbours (ids ascending) know more than it does, and
@@ -69,6 +77,39 @@ class RangeSharing {
   };
   static thread_local std::vector<std::int32_t> group_of_;
   static thread_local std::vector<Group> groups_;
+
+  // The tiles joined in this round, by tile index and content: a receiver
+  // whose join equals one already pooled takes that tile instead. Only the
+  // round's tiles are pooled, which nobody writes while collects run (a
+  // made tile is pooled once finished), so sharing them is safe (tile.h).
+  class RoundPool {
+   public:
+    void begin_round();
+    void end_round() { open_ = false; }
+    [[nodiscard]] bool open() const { return open_; }
+    /// The pooled tile at `tile` with the content of `t`, pooling `t` if
+    /// there is none yet.
+    const Tile* intern(std::int32_t tile, const Tile* t);
+
+   private:
+    struct Entry {
+      std::uint32_t round = 0;  // the round it was pooled in
+      std::int32_t tile = 0;
+      std::uint64_t hash = 0;
+      const Tile* content = nullptr;
+    };
+    struct Shard {
+      std::mutex lock;
+      std::vector<Entry> slots = std::vector<Entry>(64);  // open addressing, a power of two
+      std::size_t used = 0;  // this round's entries
+      std::uint32_t round = 0;
+    };
+    static constexpr int kShards = 64;
+    Shard shards_[kShards];
+    std::uint32_t round_ = 0;
+    bool open_ = false;
+  };
+  RoundPool pool_;
 };
 
 }  // namespace swarmex::comms

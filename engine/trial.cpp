@@ -375,6 +375,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     // share: receivers join what their neighbours knew at the phase's start
     // (so every collect ends before the first install); then control
     if (sharing == SharingMode::range) {
+      range_sharing.begin_round();
       for_each_index(nd, grain, [&](int d) {
         const int i = s.due[d];
         s.shared[i].clear();
@@ -384,6 +385,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
         range_sharing.collect(i, s.maps, s.neighbours[i].data(),
                               static_cast<int>(s.neighbours[i].size()), s.shared[i], s.share[i]);
       });
+      range_sharing.end_round();
       lap(kShare);
       auto install = [&](int d) {
         const int i = s.due[d];

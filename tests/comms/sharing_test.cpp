@@ -10,7 +10,9 @@ TEST_CASE("delta sharing equals the dense full-map join on random histories", "[
   const int robots = 5;
   // a short change log makes senders fall back to their blocks' stamps
   const std::size_t keep = GENERATE(std::size_t{4}, std::size_t{64}, LocalMap::kChangeLogKeep);
-  INFO("change log keeps " << keep);
+  // in rounds, receivers pool the tiles they join
+  const bool rounds = GENERATE(false, true);
+  INFO("change log keeps " << keep << (rounds ? ", in rounds" : ""));
   std::mt19937 rng(42);
   std::vector<LocalMap> maps(robots, LocalMap(geo, keep));
   std::vector<std::vector<std::uint8_t>> dense(robots, std::vector<std::uint8_t>(geo.cell_count(), 0));
@@ -51,6 +53,7 @@ TEST_CASE("delta sharing equals the dense full-map join on random histories", "[
     // synchronous exchange: receivers collect from what neighbours knew before
     std::vector<std::vector<TileUpdate>> inbox(robots);
     std::vector<std::vector<std::uint8_t>> before = dense;
+    if (rounds) sharing.begin_round();
     for (int i = 0; i < robots; ++i) {
       std::vector<int> nb;
       for (int j = 0; j < robots; ++j) {
@@ -61,6 +64,7 @@ TEST_CASE("delta sharing equals the dense full-map join on random histories", "[
         for (std::size_t c = 0; c < dense[i].size(); ++c) dense[i][c] = std::max(dense[i][c], before[j][c]);
       }
     }
+    if (rounds) sharing.end_round();
     for (int i = 0; i < robots; ++i) maps[i].install(inbox[i].data(), inbox[i].size(), nullptr);
     for (int i = 0; i < robots; ++i) REQUIRE(maps[i].dense() == dense[i]);
   }
@@ -69,4 +73,49 @@ TEST_CASE("delta sharing equals the dense full-map join on random histories", "[
     CHECK(s.messages > 0);
     CHECK(s.bytes >= s.messages * comms::kHeaderBytes);
   }
+}
+
+TEST_CASE("receivers that join a tile alike in one round hold one tile object", "[sharing]") {
+  const GridGeometry geo{64, 32, 0.02};  // tiles 0 and 1, side by side
+  // robot 0 knows the left half of both tiles, robot 1 the right half, in
+  // the same pattern, so both tiles join to the same content
+  std::vector<LocalMap> maps(4, LocalMap(geo));
+  std::vector<CellUpdate> left, right;
+  for (int y = 0; y < 32; ++y) {
+    for (int x = 0; x < 16; ++x) {
+      for (int tile = 0; tile < 2; ++tile) {
+        left.push_back({geo.index(32 * tile + x, y), kFree});
+        right.push_back({geo.index(32 * tile + 16 + x, y), (x + y) % 5 == 0 ? kWall : kFree});
+      }
+    }
+  }
+  maps[0].apply(left.data(), left.size(), nullptr);
+  maps[1].apply(right.data(), right.size(), nullptr);
+  comms::RangeSharing sharing(4);
+  std::vector<comms::ShareStats> stats(4);
+  const int both[] = {0, 1};
+  auto round = [&](bool pooled, auto&& each) {
+    std::vector<std::vector<TileUpdate>> inbox(4);
+    if (pooled) sharing.begin_round();
+    each(inbox);
+    if (pooled) sharing.end_round();
+    for (int i = 0; i < 4; ++i) maps[i].install(inbox[i].data(), inbox[i].size(), nullptr);
+    return inbox;
+  };
+  const bool pooled = GENERATE(false, true);
+  round(pooled, [&](auto& inbox) {
+    for (int i : {2, 3}) sharing.collect(i, maps, both, 2, inbox[i], stats[i]);
+  });
+  CHECK(maps[2].dense() == maps[3].dense());
+  REQUIRE(maps[2].tile(0) != nullptr);
+  // one object only where pooled, and never one object at two indices
+  CHECK((maps[2].tile(0) == maps[3].tile(0)) == pooled);
+  CHECK((maps[2].tile(1) == maps[3].tile(1)) == pooled);
+  CHECK(maps[2].tile(0) != maps[2].tile(1));
+  // the next round: what robot 3 holds, robot 2 holds already, or joins to the same
+  const std::vector<std::uint8_t> had = maps[2].dense();
+  const int three[] = {3};
+  const auto inbox = round(true, [&](auto& in) { sharing.collect(2, maps, three, 1, in[2], stats[2]); });
+  CHECK(maps[2].dense() == had);
+  if (pooled) CHECK(inbox[2].empty());
 }
