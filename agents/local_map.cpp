@@ -57,17 +57,14 @@ void LocalMap::note_tile(int b, int slot) {
   const Tile& t = *blk.tiles[slot].get();
   if (blk.version[slot] != version_) {
     const bool new_version = change_log_.empty() || change_log_.back().version != version_;
-    if (new_version && change_log_.size() > 2 * change_log_keep_) {
-      // keep fewer than `keep` of the newest entries: drop every version up
-      // to the one `keep` entries from the end, whole (versions before this
-      // one are complete)
-      const std::uint32_t last_dropped = change_log_[change_log_.size() - change_log_keep_].version;
-      const auto cut = std::upper_bound(change_log_.begin(), change_log_.end(), last_dropped,
-                                        [](std::uint32_t v, const TileStamp& e) { return v < e.version; });
-      change_log_.erase(change_log_.begin(), cut);
-      change_log_from_ = last_dropped + 1;
-    }
-    change_log_.push_back({version_, (b << (2 * kBlockShift)) | slot});
+    if (new_version && change_log_.size() > 2 * change_log_keep_) trim_change_log();
+    // the tile's earlier entry no longer tells what it holds
+    if (blk.log_at[slot] != 0) change_log_[blk.log_at[slot] - 1].content = nullptr;
+    change_log_.push_back({version_, (b << (2 * kBlockShift)) | slot, &t});
+    blk.log_at[slot] = static_cast<std::uint32_t>(change_log_.size());
+  } else {
+    assert(blk.log_at[slot] != 0);  // (this version's entries are never trimmed)
+    change_log_[blk.log_at[slot] - 1].content = &t;  // (a copy made in this version)
   }
   blk.version[slot] = version_;
   blk.max_version = version_;
@@ -84,6 +81,26 @@ void LocalMap::note_tile(int b, int slot) {
     }
     if (free == need) blk.complete_mask[slot >> 6] |= bit;
   }
+}
+
+void LocalMap::trim_change_log() {
+  // keep fewer than `keep` of the newest entries: drop every version up to
+  // the one `keep` entries from the end, whole (versions before this one
+  // are complete)
+  const std::uint32_t last_dropped = change_log_[change_log_.size() - change_log_keep_].version;
+  const auto cut = std::upper_bound(change_log_.begin(), change_log_.end(), last_dropped,
+                                    [](std::uint32_t v, const LogEntry& e) { return v < e.version; });
+  auto at = [&](const LogEntry& e) -> std::uint32_t& {
+    return blocks_[e.tile >> (2 * kBlockShift)]->log_at[e.tile & (kBlockTiles - 1)];
+  };
+  for (auto e = change_log_.begin(); e != cut; ++e) {
+    if (e->content != nullptr) at(*e) = 0;
+  }
+  change_log_.erase(change_log_.begin(), cut);
+  for (std::size_t k = 0; k < change_log_.size(); ++k) {
+    if (change_log_[k].content != nullptr) at(change_log_[k]) = static_cast<std::uint32_t>(k + 1);
+  }
+  change_log_from_ = last_dropped + 1;
 }
 
 void LocalMap::note_drop(int tile) {
@@ -311,7 +328,7 @@ double LocalMap::memory_bytes() const {
   double bytes = static_cast<double>(blocks_.capacity() * sizeof(blocks_[0]) +
                                      block_list_.capacity() * sizeof(int) +
                                      block_list_.size() * sizeof(Block) +
-                                     (change_log_.capacity() + drop_log_.capacity()) * sizeof(TileStamp));
+                                     change_log_.capacity() * sizeof(LogEntry) + drop_log_.capacity() * sizeof(TileStamp));
   for_each_tile([&](int, const Tile& t) {
     bytes += static_cast<double>(sizeof(Tile)) / std::max(1, t.refs.load(std::memory_order_relaxed));
   });

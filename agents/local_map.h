@@ -202,11 +202,11 @@ class LocalMap {
   void for_each_tile_changed_since(std::uint32_t version, F&& f) const {
     if (version + 1 >= change_log_from_) {
       auto it = std::upper_bound(change_log_.begin(), change_log_.end(), version,
-                                 [](std::uint32_t v, const TileStamp& e) { return v < e.version; });
+                                 [](std::uint32_t v, const LogEntry& e) { return v < e.version; });
       for (; it != change_log_.end(); ++it) {
+        if (it->content == nullptr) continue;  // the tile changed again later
         const int b = it->tile >> (2 * kBlockShift), s = it->tile & (kBlockTiles - 1);
-        const Block& blk = *blocks_[b];
-        if (blk.version[s] == it->version) f(tile_index(b, s), blk.tiles[s].get(), b, s);
+        f(tile_index(b, s), it->content, b, s);
       }
       return;
     }
@@ -250,10 +250,18 @@ class LocalMap {
     std::uint32_t max_version = 0;
     std::uint64_t frontier_mask[kBlockTiles / 64] = {};  // tiles holding a FRONTIER
     std::uint64_t complete_mask[kBlockTiles / 64] = {};  // complete tiles (track_complete)
+    std::uint32_t log_at[kBlockTiles] = {};  // 1 + the index of each tile's change log entry, 0 if none
   };
   struct TileStamp {
     std::uint32_t version;
     std::int32_t tile;
+  };
+  // a tile's change, with the tile as it is now: so a sender's changes
+  // are read from its log alone, without its blocks
+  struct LogEntry {
+    std::uint32_t version;
+    std::int32_t tile;    // block << 8 | slot
+    const Tile* content;  // null once the tile changed in a later version
   };
   class Writer;  // integrate's and apply's cell writes
   friend struct CompleteTilesProbe;
@@ -287,6 +295,7 @@ class LocalMap {
   // bookkeeping after tile `slot` of block `b` changed: version stamps, the
   // change log, the block's frontier and complete masks
   void note_tile(int b, int slot);
+  void trim_change_log();
   void note_drop(int tile);
 
   GridGeometry geometry_;
@@ -297,9 +306,9 @@ class LocalMap {
   std::vector<std::unique_ptr<Block>> blocks_;  // (blocks) null until first used
   std::vector<int> block_list_;                 // allocated blocks, ascending
   std::uint32_t version_ = 0;
-  // recent tile changes, ascending version, as (block << 8 | slot): every
-  // change from version change_log_from_ on
-  std::vector<TileStamp> change_log_;
+  // recent tile changes, ascending version: every change from version
+  // change_log_from_ on, each tile's latest with the tile it holds
+  std::vector<LogEntry> change_log_;
   std::uint32_t change_log_from_ = 1;
   std::size_t change_log_keep_ = kChangeLogKeep;
   std::vector<TileStamp> drop_log_;  // ascending version
