@@ -32,7 +32,7 @@ LocalMap::LocalMap(const LocalMap& other)
       block_list_(other.block_list_),
       version_(other.version_),
       change_log_(other.change_log_),
-      change_log_from_(other.change_log_from_),
+      log_base_(other.log_base_),
       change_log_keep_(other.change_log_keep_),
       drop_log_(other.drop_log_),
       drop_log_compacted_(other.drop_log_compacted_) {
@@ -91,16 +91,16 @@ void LocalMap::trim_change_log() {
   const auto cut = std::upper_bound(change_log_.begin(), change_log_.end(), last_dropped,
                                     [](std::uint32_t v, const LogEntry& e) { return v < e.version; });
   auto at = [&](const LogEntry& e) -> std::uint32_t& {
-    return blocks_[e.tile >> (2 * kBlockShift)]->log_at[e.tile & (kBlockTiles - 1)];
+    return blocks_[e.key >> (2 * kBlockShift)]->log_at[e.key & (kBlockTiles - 1)];
   };
   for (auto e = change_log_.begin(); e != cut; ++e) {
     if (e->content != nullptr) at(*e) = 0;
   }
+  log_base_ += static_cast<std::uint64_t>(cut - change_log_.begin());
   change_log_.erase(change_log_.begin(), cut);
   for (std::size_t k = 0; k < change_log_.size(); ++k) {
     if (change_log_[k].content != nullptr) at(change_log_[k]) = static_cast<std::uint32_t>(k + 1);
   }
-  change_log_from_ = last_dropped + 1;
 }
 
 void LocalMap::note_drop(int tile) {

@@ -195,39 +195,47 @@ class LocalMap {
   /// Incremented by every integrate(), apply(), install() and join(); tiles
   /// remember the value of their last change.
   [[nodiscard]] std::uint32_t version() const { return version_; }
-  /// Calls f(tile index, this map's tile, block, slot) once for every tile
-  /// changed after `version`, from the recent-change log while it reaches
-  /// back that far, else by the blocks' stamps.
+  /// Where a reader of the changes left off: the version, and the position
+  /// in the change log (counted from the map's first change) it had reached.
+  struct LogCursor {
+    std::uint32_t version = 0;
+    std::uint64_t at = 0;
+  };
+  [[nodiscard]] LogCursor cursor() const { return {version_, log_base_ + change_log_.size()}; }
+  /// Calls f(this map's tile, its key) once for every tile changed after
+  /// `from`, from the recent-change log while it reaches back that far,
+  /// else by the blocks' stamps.
   template <class F>
-  void for_each_tile_changed_since(std::uint32_t version, F&& f) const {
-    if (version + 1 >= change_log_from_) {
-      auto it = std::upper_bound(change_log_.begin(), change_log_.end(), version,
-                                 [](std::uint32_t v, const LogEntry& e) { return v < e.version; });
-      for (; it != change_log_.end(); ++it) {
-        if (it->content == nullptr) continue;  // the tile changed again later
-        const int b = it->tile >> (2 * kBlockShift), s = it->tile & (kBlockTiles - 1);
-        f(tile_index(b, s), it->content, b, s);
+  void for_each_tile_changed_since(LogCursor from, F&& f) const {
+    if (from.at >= log_base_) {
+      for (std::size_t k = from.at - log_base_; k < change_log_.size(); ++k) {
+        const LogEntry& e = change_log_[k];
+        if (e.content != nullptr) f(e.content, e.key);  // (null: the tile changed again later)
       }
       return;
     }
     for (int b : block_list_) {
       const Block& blk = *blocks_[b];
-      if (blk.max_version <= version) continue;
+      if (blk.max_version <= from.version) continue;
       for (int s = 0; s < kBlockTiles; ++s) {
-        if (blk.version[s] > version) f(tile_index(b, s), blk.tiles[s].get(), b, s);
+        if (blk.version[s] > from.version) f(blk.tiles[s].get(), (b << (2 * kBlockShift)) | s);
       }
     }
   }
-  /// Whether the tile with this index changed after `version`.
-  [[nodiscard]] bool changed_since(int tile, std::uint32_t version) const {
-    const Block* b = blocks_[block_of(tile)].get();
-    return b != nullptr && b->version[slot_of(tile)] > version;
+  /// A tile's key: its block and slot, as block << 8 | slot. Every map of one
+  /// geometry keys its tiles alike, and a key finds its tile without the
+  /// division a tile index takes.
+  [[nodiscard]] int key_of(int tile) const { return (block_of(tile) << (2 * kBlockShift)) | slot_of(tile); }
+  [[nodiscard]] int index_of(int key) const { return tile_index(key >> (2 * kBlockShift), key & (kBlockTiles - 1)); }
+  /// The tile with this key, or null.
+  [[nodiscard]] const Tile* tile_by_key(int key) const {
+    const Block* b = blocks_[key >> (2 * kBlockShift)].get();
+    return b == nullptr ? nullptr : b->tiles[key & (kBlockTiles - 1)].get();
   }
-  /// The tile in `slot` of `block` (as for_each_tile_changed_since names
-  /// them; every map of one geometry numbers them alike), or null.
-  [[nodiscard]] const Tile* tile_at(int block, int slot) const {
-    const Block* b = blocks_[block].get();
-    return b == nullptr ? nullptr : b->tiles[slot].get();
+  /// Whether the tile with this key changed after `version`.
+  [[nodiscard]] bool changed_since(int key, std::uint32_t version) const {
+    const Block* b = blocks_[key >> (2 * kBlockShift)].get();
+    return b != nullptr && b->version[key & (kBlockTiles - 1)] > version;
   }
   /// Calls f(tile index) for every tile where a cell fell (WALL freed by a
   /// scan) after `version`: there a receiver may know less than a sender it
@@ -260,7 +268,7 @@ class LocalMap {
   // are read from its log alone, without its blocks
   struct LogEntry {
     std::uint32_t version;
-    std::int32_t tile;    // block << 8 | slot
+    std::int32_t key;     // the tile's (key_of)
     const Tile* content;  // null once the tile changed in a later version
   };
   class Writer;  // integrate's and apply's cell writes
@@ -306,10 +314,10 @@ class LocalMap {
   std::vector<std::unique_ptr<Block>> blocks_;  // (blocks) null until first used
   std::vector<int> block_list_;                 // allocated blocks, ascending
   std::uint32_t version_ = 0;
-  // recent tile changes, ascending version: every change from version
-  // change_log_from_ on, each tile's latest with the tile it holds
+  // recent tile changes, ascending version (whole versions), each tile's
+  // latest with the tile it holds
   std::vector<LogEntry> change_log_;
-  std::uint32_t change_log_from_ = 1;
+  std::uint64_t log_base_ = 0;  // the position of change_log_[0] among every change logged
   std::size_t change_log_keep_ = kChangeLogKeep;
   std::vector<TileStamp> drop_log_;  // ascending version
   std::size_t drop_log_compacted_ = 0;

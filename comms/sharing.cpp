@@ -29,8 +29,8 @@ void RangeSharing::RoundPool::begin_round() {
   open_ = true;
 }
 
-const Tile* RangeSharing::RoundPool::intern(std::int32_t tile, const Tile* t) {
-  const std::uint64_t hash = XXH3_64bits_withSeed(t->rows.data(), sizeof t->rows, static_cast<std::uint64_t>(tile));
+const Tile* RangeSharing::RoundPool::intern(std::int32_t key, const Tile* t) {
+  const std::uint64_t hash = XXH3_64bits_withSeed(t->rows.data(), sizeof t->rows, static_cast<std::uint64_t>(key));
   Shard& shard = shards_[hash % kShards];
   std::lock_guard<std::mutex> guard(shard.lock);
   if (shard.round != round_) {  // the shard's entries are all from rounds past
@@ -50,11 +50,11 @@ const Tile* RangeSharing::RoundPool::intern(std::int32_t tile, const Tile* t) {
   for (std::size_t h = (hash >> 8) & (shard.slots.size() - 1);; h = (h + 1) & (shard.slots.size() - 1)) {
     Entry& e = shard.slots[h];
     if (e.round != round_) {
-      e = {round_, tile, hash, t};
+      e = {round_, key, hash, t};
       ++shard.used;
       return t;
     }
-    if (e.hash == hash && e.tile == tile &&
+    if (e.hash == hash && e.key == key &&
         (e.content == t || std::memcmp(e.content->rows.data(), t->rows.data(), sizeof t->rows) == 0)) {
       return e.content;
     }
@@ -72,29 +72,29 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     const int j = neighbours[n];
     auto it = std::lower_bound(seen.begin(), seen.end(), j,
                                [](const Contact& e, int id) { return e.sender < id; });
-    if (it == seen.end() || it->sender != j) it = seen.insert(it, Contact{j, 0, 0});
+    if (it == seen.end() || it->sender != j) it = seen.insert(it, Contact{j, 0, {}});
     const LocalMap& theirs = maps[j];
     // the tiles the sender changed since the last contact, and those where
     // the receiver's own knowledge fell since (a tile in both is sent once);
     // a tile the receiver holds already, the very object, needs no join
     std::int64_t sent = 0;
-    theirs.for_each_tile_changed_since(it->sender_version, [&](int t, const Tile* c, int b, int s) {
+    theirs.for_each_tile_changed_since(it->sender_at, [&](const Tile* c, int key) {
       ++sent;
-      if (mine.tile_at(b, s) != c) offers.push_back({t, c});
+      if (mine.tile_by_key(key) != c) offers.push_back({key, c});
     });
     dropped.clear();
-    mine.for_each_tile_dropped_since(it->receiver_version, [&](int t) { dropped.push_back(t); });
+    mine.for_each_tile_dropped_since(it->receiver_version, [&](int t) { dropped.push_back(mine.key_of(t)); });
     std::sort(dropped.begin(), dropped.end());
     dropped.erase(std::unique(dropped.begin(), dropped.end()), dropped.end());
-    for (int t : dropped) {
-      const Tile* c = theirs.tile(t);
-      if (c == nullptr || theirs.changed_since(t, it->sender_version)) continue;
+    for (int key : dropped) {
+      const Tile* c = theirs.tile_by_key(key);
+      if (c == nullptr || theirs.changed_since(key, it->sender_at.version)) continue;
       ++sent;
-      if (mine.tile(t) != c) offers.push_back({t, c});
+      if (mine.tile_by_key(key) != c) offers.push_back({key, c});
     }
     stats.messages += 1;
     stats.bytes += kHeaderBytes + sent * kTileBytes;
-    it->sender_version = theirs.version();
+    it->sender_at = theirs.cursor();
     it->receiver_version = mine.version();  // (the install that follows lowers no cell)
   }
   // each tile joined once over the distinct contents offered for it (the
@@ -120,7 +120,7 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
   offers.resize(kept);
   // group the offers by tile (joins within a tile commute, and tiles are
   // installed independently, so no order is needed): a small open-addressing
-  // table from tile index to its group
+  // table from tile key to its group
   slots = 64;
   while (slots < 2 * kept) slots *= 2;
   group_of_.assign(slots, -1);
@@ -132,14 +132,14 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
       const char* next = reinterpret_cast<const char*>(offers[k + 2].content->rows.data());
       for (int line = 0; line < static_cast<int>(sizeof(Tile::rows)); line += 64) __builtin_prefetch(next + line);
     }
-    std::size_t h = slot_hash(static_cast<std::uint64_t>(o.tile), slots);
-    while (group_of_[h] >= 0 && groups_[static_cast<std::size_t>(group_of_[h])].tile != o.tile) {
+    std::size_t h = slot_hash(static_cast<std::uint64_t>(o.key), slots);
+    while (group_of_[h] >= 0 && groups_[static_cast<std::size_t>(group_of_[h])].key != o.key) {
       h = (h + 1) & (slots - 1);
     }
     if (group_of_[h] < 0) {
       group_of_[h] = static_cast<std::int32_t>(groups_.size());
-      const Tile* had = mine.tile(o.tile);
-      groups_.push_back({o.tile, had, had, TileRef()});
+      const Tile* had = mine.tile_by_key(o.key);
+      groups_.push_back({o.key, had, had, TileRef()});
     }
     Group& g = groups_[static_cast<std::size_t>(group_of_[h])];
     join_tile(g.best, g.made, o.content);
@@ -149,8 +149,8 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     // a tile made here is pooled (it is finished, so others may share it
     // from now on); one borrowed is someone's already, which other
     // receivers borrow alike
-    const Tile* pooled = pool_.open() && g.best == g.made.get() ? pool_.intern(g.tile, g.best) : g.best;
-    out.push_back({g.tile, pooled == g.best ? keep_joined(g.best, g.made) : TileRef::share(pooled)});
+    const Tile* pooled = pool_.open() && g.best == g.made.get() ? pool_.intern(g.key, g.best) : g.best;
+    out.push_back({mine.index_of(g.key), pooled == g.best ? keep_joined(g.best, g.made) : TileRef::share(pooled)});
   }
   groups_.clear();  // drops the tiles made and not kept
   if (offers.capacity() > (1u << 14)) std::vector<Offer>().swap(offers);

@@ -56,11 +56,11 @@ class RangeSharing {
  private:
   struct Contact {
     int sender;
-    std::uint32_t sender_version;    // sender's map when last merged
-    std::uint32_t receiver_version;  // receiver's map at that merge (its install drops nothing)
+    std::uint32_t receiver_version;  // receiver's map at the last merge (its install drops nothing)
+    LocalMap::LogCursor sender_at;   // sender's map then
   };
   struct Offer {
-    std::int32_t tile;
+    std::int32_t key;  // the tile's (LocalMap::key_of)
     const Tile* content;
   };
   // per receiver: its contacts, by sender id
@@ -70,7 +70,7 @@ class RangeSharing {
   static thread_local std::vector<const Tile*> seen_;
   static thread_local std::vector<int> dropped_;
   struct Group {
-    std::int32_t tile;
+    std::int32_t key;
     const Tile* had;   // the receiver's tile
     const Tile* best;  // the join so far (borrowed, or `made`)
     TileRef made;
@@ -78,7 +78,7 @@ class RangeSharing {
   static thread_local std::vector<std::int32_t> group_of_;
   static thread_local std::vector<Group> groups_;
 
-  // The tiles joined in this round, by tile index and content: a receiver
+  // The tiles joined in this round, by tile and content: a receiver
   // whose join equals one already pooled takes that tile instead. Only the
   // round's tiles are pooled, which nobody writes while collects run (a
   // made tile is pooled once finished), so sharing them is safe (tile.h).
@@ -87,14 +87,14 @@ class RangeSharing {
     void begin_round();
     void end_round() { open_ = false; }
     [[nodiscard]] bool open() const { return open_; }
-    /// The pooled tile at `tile` with the content of `t`, pooling `t` if
-    /// there is none yet.
-    const Tile* intern(std::int32_t tile, const Tile* t);
+    /// The pooled tile with key `key` and the content of `t`, pooling `t`
+    /// if there is none yet.
+    const Tile* intern(std::int32_t key, const Tile* t);
 
    private:
     struct Entry {
       std::uint32_t round = 0;  // the round it was pooled in
-      std::int32_t tile = 0;
+      std::int32_t key = 0;
       std::uint64_t hash = 0;
       const Tile* content = nullptr;
     };
