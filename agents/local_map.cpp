@@ -64,7 +64,9 @@ void LocalMap::note_tile(int b, int slot) {
     blk.log_at[slot] = static_cast<std::uint32_t>(change_log_.size());
   } else {
     assert(blk.log_at[slot] != 0);  // (this version's entries are never trimmed)
-    change_log_[blk.log_at[slot] - 1].content = &t;  // (a copy made in this version)
+    // another visit in this version: the first left the tile held by this
+    // map alone, so this is the same tile, but the entry must tell the one held
+    change_log_[blk.log_at[slot] - 1].content = &t;
   }
   blk.version[slot] = version_;
   blk.max_version = version_;

@@ -203,11 +203,12 @@ class LocalMap {
   };
   [[nodiscard]] LogCursor cursor() const { return {version_, log_base_ + change_log_.size()}; }
   /// Calls f(this map's tile, its key) once for every tile changed after
-  /// `from`, from the recent-change log while it reaches back that far,
-  /// else by the blocks' stamps.
+  /// `from` (a cursor of this map), from the recent-change log while it
+  /// reaches back that far, else by the blocks' stamps.
   template <class F>
   void for_each_tile_changed_since(LogCursor from, F&& f) const {
-    if (from.at >= log_base_) {
+    assert(from.at <= log_base_ + change_log_.size());
+    if (from.at >= log_base_ && from.at <= log_base_ + change_log_.size()) {
       for (std::size_t k = from.at - log_base_; k < change_log_.size(); ++k) {
         const LogEntry& e = change_log_[k];
         if (e.content != nullptr) f(e.content, e.key);  // (null: the tile changed again later)
@@ -233,7 +234,7 @@ class LocalMap {
     return b == nullptr ? nullptr : b->tiles[key & (kBlockTiles - 1)].get();
   }
   /// Whether the tile with this key changed after `version`.
-  [[nodiscard]] bool changed_since(int key, std::uint32_t version) const {
+  [[nodiscard]] bool changed_since_by_key(int key, std::uint32_t version) const {
     const Block* b = blocks_[key >> (2 * kBlockShift)].get();
     return b != nullptr && b->version[key & (kBlockTiles - 1)] > version;
   }

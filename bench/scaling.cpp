@@ -8,10 +8,11 @@
 //
 // floor_s is the floor for the row: every grid cell the beams
 // entered at 2 ns, spread over the threads. --ceiling also runs, for each
-// thread count T above 1, T trials of the row at once (seeds 1..T, one
-// thread each, one world): wholly independent work, so T x the one-trial
-// time over their wall time is the most any parallel trial could gain on
-// this machine, against which the trial's own speed-up is printed.
+// thread count T above 1, T copies of the row's trial at once (one thread
+// each, one world): wholly independent work, so T x the one-trial time
+// over their wall time is the most any parallel trial could gain on this
+// machine, against which the trial's own speed-up is printed (--threads
+// must list 1 first).
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -52,8 +53,8 @@ struct Measured {
 };
 
 // runs one configuration in a child process; the child reports on a pipe.
-// `independent`: `threads` trials at once, one thread each, instead of one
-// trial on `threads` threads (the profile is the first trial's)
+// `independent`: `threads` copies of the trial at once, one thread each,
+// instead of one trial on `threads` threads
 Measured measure(const Row& row, const std::string& sharing, int threads, double seconds, bool independent) {
   int fd[2];
   if (pipe(fd) != 0) return {};
@@ -72,8 +73,10 @@ Measured measure(const Row& row, const std::string& sharing, int threads, double
     std::vector<TrialResult> r(independent ? threads : 1);
     if (independent) {
       std::vector<std::thread> runs;
+      // (each limits TBB to one thread for its trial; the limits stack
+      // process-wide, which leaves each run one thread all the same)
       for (int k = 0; k < threads; ++k) {
-        runs.emplace_back([&, k] { r[k] = with_threads(1, [&] { return run_trial(world, k + 1); }); });
+        runs.emplace_back([&, k] { r[k] = with_threads(1, [&] { return run_trial(world, 1); }); });
       }
       for (std::thread& t : runs) t.join();
     } else {
@@ -137,6 +140,10 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[a], "--rows")) rows_arg = split(argv[a + 1]);
     if (!std::strcmp(argv[a], "--sharing")) sharings = split(argv[a + 1]);
     if (!std::strcmp(argv[a], "--threads")) threads_arg = split(argv[a + 1]);
+  }
+  if (ceiling && (threads_arg.empty() || threads_arg.front() != "1")) {
+    std::fputs("--ceiling compares with one thread: --threads must list 1 first\n", stderr);
+    return 2;
   }
   const std::vector<Row> all = {{100, 30}, {1000, 100}, {10000, 300}};
   std::printf("%7s %6s %7s %7s %9s %9s %9s %12s %14s %9s   %s\n", "robots", "world", "sharing", "threads",

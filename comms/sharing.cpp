@@ -23,7 +23,11 @@ std::size_t slot_hash(std::uint64_t key, std::size_t slots) {
 
 void RangeSharing::RoundPool::begin_round() {
   if (++round_ == 0) {  // (after 2^32 rounds) an entry's round could match again
-    for (Shard& shard : shards_) std::fill(shard.slots.begin(), shard.slots.end(), Entry{});
+    for (Shard& shard : shards_) {
+      std::fill(shard.slots.begin(), shard.slots.end(), Entry{});
+      shard.round = 0;
+      shard.used = 0;
+    }
     round_ = 1;
   }
   open_ = true;
@@ -37,28 +41,31 @@ const Tile* RangeSharing::RoundPool::intern(std::int32_t key, const Tile* t) {
     shard.round = round_;
     shard.used = 0;
   }
-  if (2 * (shard.used + 1) > shard.slots.size()) {  // grow: keep this round's entries
-    std::vector<Entry> old(2 * shard.slots.size());
-    old.swap(shard.slots);
-    for (const Entry& e : old) {
-      if (e.round != round_) continue;
-      std::size_t h = (e.hash >> 8) & (shard.slots.size() - 1);
-      while (shard.slots[h].round == round_) h = (h + 1) & (shard.slots.size() - 1);
-      shard.slots[h] = e;
-    }
-  }
-  for (std::size_t h = (hash >> 8) & (shard.slots.size() - 1);; h = (h + 1) & (shard.slots.size() - 1)) {
-    Entry& e = shard.slots[h];
-    if (e.round != round_) {
-      e = {round_, key, hash, t};
-      ++shard.used;
-      return t;
-    }
-    if (e.hash == hash && e.key == key &&
-        (e.content == t || std::memcmp(e.content->rows.data(), t->rows.data(), sizeof t->rows) == 0)) {
+  const std::size_t mask = shard.slots.size() - 1;  // (an empty table: none to find)
+  for (std::size_t h = (hash >> 8) & mask; !shard.slots.empty(); h = (h + 1) & mask) {
+    const Entry& e = shard.slots[h];
+    if (e.round != round_) break;
+    if (e.hash == hash && e.key == key && std::memcmp(e.content->rows.data(), t->rows.data(), sizeof t->rows) == 0) {
       return e.content;
     }
   }
+  if (2 * (shard.used + 1) > shard.slots.size()) {  // grow, keeping this round's entries
+    std::vector<Entry> old(std::max<std::size_t>(64, 2 * shard.slots.size()));
+    old.swap(shard.slots);
+    for (const Entry& e : old) {
+      if (e.round == round_) place(shard, e);
+    }
+  }
+  place(shard, {round_, key, hash, t});
+  ++shard.used;
+  return t;
+}
+
+void RangeSharing::RoundPool::place(Shard& shard, const Entry& e) const {
+  const std::size_t mask = shard.slots.size() - 1;
+  std::size_t h = (e.hash >> 8) & mask;
+  while (shard.slots[h].round == round_) h = (h + 1) & mask;
+  shard.slots[h] = e;
 }
 
 void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const int* neighbours,
@@ -88,7 +95,7 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     dropped.erase(std::unique(dropped.begin(), dropped.end()), dropped.end());
     for (int key : dropped) {
       const Tile* c = theirs.tile_by_key(key);
-      if (c == nullptr || theirs.changed_since(key, it->sender_at.version)) continue;
+      if (c == nullptr || theirs.changed_since_by_key(key, it->sender_at.version)) continue;
       ++sent;
       if (mine.tile_by_key(key) != c) offers.push_back({key, c});
     }

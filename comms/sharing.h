@@ -8,7 +8,6 @@
 // join. A joined tile that equals the sender's is shared, not copied
 // (agents/tile.h), and one the receiver already shares costs nothing.
 
-#include <atomic>
 #include <cstdint>
 #include <mutex>
 #include <utility>
@@ -40,7 +39,10 @@ class RangeSharing {
 
   /// A sharing round: collects between begin_round() and end_round() pool
   /// their joined tiles; call both while no collect runs, and end the round
-  /// before any map changes. Collects outside a round pool nothing.
+  /// before any map changes. Collects outside a round pool nothing. Within
+  /// a round, collect each receiver at most once, and keep what collect put
+  /// in `out` until the round has ended: a tile made for one receiver may
+  /// be lent to another from the pool, and only that `out` holds it.
   void begin_round() { pool_.begin_round(); }
   void end_round() { pool_.end_round(); }
 
@@ -78,10 +80,12 @@ class RangeSharing {
   static thread_local std::vector<std::int32_t> group_of_;
   static thread_local std::vector<Group> groups_;
 
-  // The tiles joined in this round, by tile and content: a receiver
+  // The tiles made in this round, by tile key and content: a receiver
   // whose join equals one already pooled takes that tile instead. Only the
   // round's tiles are pooled, which nobody writes while collects run (a
   // made tile is pooled once finished), so sharing them is safe (tile.h).
+  // The key is part of the match, so a pooled object still sits at one
+  // tile only (which collect's pointer dedupe relies on).
   class RoundPool {
    public:
     void begin_round();
@@ -98,12 +102,13 @@ class RangeSharing {
       std::uint64_t hash = 0;
       const Tile* content = nullptr;
     };
-    struct Shard {
+    struct alignas(64) Shard {  // (a line apiece: the threads lock different shards)
       std::mutex lock;
-      std::vector<Entry> slots = std::vector<Entry>(64);  // open addressing, a power of two
-      std::size_t used = 0;  // this round's entries
+      std::vector<Entry> slots;  // open addressing, a power of two (empty until first used)
+      std::size_t used = 0;      // this round's entries
       std::uint32_t round = 0;
     };
+    void place(Shard& shard, const Entry& e) const;
     static constexpr int kShards = 64;
     Shard shards_[kShards];
     std::uint32_t round_ = 0;

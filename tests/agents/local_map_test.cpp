@@ -321,3 +321,67 @@ TEST_CASE("skipping complete tiles changes no map and no change list", "[local_m
   CHECK(complete_seen > 0);
   CHECK(skipped > 10000);
 }
+
+TEST_CASE("the change log gives each tile changed since a cursor once, as the map holds it",
+          "[local_map][change_log]") {
+  const GridGeometry geo{560, 140, 0.02};  // 18 x 5 tiles, in two block columns
+  // a short log is trimmed often, so older cursors fall back to the blocks
+  const std::size_t keep = GENERATE(std::size_t{4}, std::size_t{64}, LocalMap::kChangeLogKeep);
+  INFO("change log keeps " << keep);
+  std::mt19937 rng(7);
+  LocalMap map(geo, keep), other(geo, keep);
+  auto raise_some = [&](LocalMap& m) {  // cells in a random 40 x 40 window rise
+    std::vector<CellUpdate> ups;
+    const int x0 = static_cast<int>(rng() % (geo.width - 40)), y0 = static_cast<int>(rng() % (geo.height - 40));
+    for (int k = 0; k < 30; ++k) {
+      ups.push_back({geo.index(x0 + static_cast<int>(rng() % 40), y0 + static_cast<int>(rng() % 40)),
+                     static_cast<std::uint8_t>(1 + rng() % 3)});
+    }
+    m.apply(ups.data(), ups.size(), nullptr);
+  };
+  // what the map held at a cursor: each tile's object and cells
+  struct Saved {
+    LocalMap::LogCursor at;
+    std::vector<std::pair<const Tile*, std::array<std::uint64_t, Tile::kSize>>> tiles;
+  };
+  auto save = [&] {
+    Saved s{map.cursor(), {}};
+    for (int t = 0; t < map.tile_count(); ++t) {
+      const Tile* p = map.tile(t);
+      s.tiles.push_back({p, p == nullptr ? std::array<std::uint64_t, Tile::kSize>{} : p->rows});
+    }
+    return s;
+  };
+  std::vector<Saved> saved{save()};
+  int fallbacks = 0;
+  for (int op = 0; op < 400; ++op) {
+    switch (rng() % 8) {
+      case 0: raise_some(other); [[fallthrough]];
+      case 1: map.join(other, nullptr); break;                    // installs
+      case 2: map = LocalMap(map); break;                         // a copy carries on
+      case 3: { LocalMap moved(std::move(map)); map = std::move(moved); } break;
+      default: raise_some(map);
+    }
+    if (rng() % 3 == 0) saved.push_back(save());
+    for (const Saved& s : saved) {
+      // a tile changed since the cursor iff it is another object or holds other cells
+      std::vector<int> want, got;
+      for (int t = 0; t < map.tile_count(); ++t) {
+        const Tile* p = map.tile(t);
+        if (p != s.tiles[t].first || (p != nullptr && p->rows != s.tiles[t].second)) want.push_back(t);
+      }
+      map.for_each_tile_changed_since(s.at, [&](const Tile* c, int key) {
+        REQUIRE(c == map.tile_by_key(key));
+        got.push_back(map.index_of(key));
+      });
+      std::sort(got.begin(), got.end());
+      REQUIRE(std::unique(got.begin(), got.end()) == got.end());  // each tile once
+      REQUIRE(got == want);
+      // (the log keeps at most 2 x keep entries and one version's)
+      fallbacks += s.at.at + 2 * keep + static_cast<std::size_t>(map.tile_count()) < map.cursor().at;
+    }
+  }
+  CHECK(saved.size() > 50);
+  if (keep == 4) CHECK(fallbacks > 0);
+  for (int t = 0; t < map.tile_count(); ++t) CHECK(map.index_of(map.key_of(t)) == t);
+}

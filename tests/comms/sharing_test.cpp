@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 #include <random>
 
+#include "engine/parallel.h"
+
 using namespace swarmex;
 
 TEST_CASE("delta sharing equals the dense full-map join on random histories", "[sharing]") {
@@ -112,10 +114,46 @@ TEST_CASE("receivers that join a tile alike in one round hold one tile object", 
   CHECK((maps[2].tile(0) == maps[3].tile(0)) == pooled);
   CHECK((maps[2].tile(1) == maps[3].tile(1)) == pooled);
   CHECK(maps[2].tile(0) != maps[2].tile(1));
-  // the next round: what robot 3 holds, robot 2 holds already, or joins to the same
+  // the next round: what robot 3 holds, robot 2 holds already (the same
+  // object where pooled, the same cells anyway), so nothing changes
   const std::vector<std::uint8_t> had = maps[2].dense();
+  const Tile* held = maps[2].tile(0);
   const int three[] = {3};
   const auto inbox = round(true, [&](auto& in) { sharing.collect(2, maps, three, 1, in[2], stats[2]); });
+  CHECK(inbox[2].empty());
   CHECK(maps[2].dense() == had);
-  if (pooled) CHECK(inbox[2].empty());
+  CHECK(maps[2].tile(0) == held);
+}
+
+TEST_CASE("receivers collecting at once on many threads pool one tile object each", "[sharing]") {
+  const GridGeometry geo{64, 32, 0.02};
+  const int receivers = 64;
+  std::vector<LocalMap> maps(2 + receivers, LocalMap(geo));
+  std::vector<CellUpdate> a, b;
+  for (int y = 0; y < 32; ++y) {
+    for (int x = 0; x < 64; ++x) {  // (both tiles alike: the pool must still keep them apart)
+      const int col = x % 32;
+      ((col + y) % 2 ? a : b).push_back({geo.index(x, y), (col * y) % 7 == 0 ? kWall : kFree});
+    }
+  }
+  maps[0].apply(a.data(), a.size(), nullptr);
+  maps[1].apply(b.data(), b.size(), nullptr);
+  comms::RangeSharing sharing(2 + receivers);
+  std::vector<comms::ShareStats> stats(2 + receivers);
+  std::vector<std::vector<TileUpdate>> inbox(2 + receivers);
+  const int both[] = {0, 1};
+  sharing.begin_round();
+  with_threads(8, [&] {
+    for_each_index(receivers, 1, [&](int k) { sharing.collect(2 + k, maps, both, 2, inbox[2 + k], stats[2 + k]); });
+  });
+  sharing.end_round();
+  for (int i = 2; i < 2 + receivers; ++i) maps[i].install(inbox[i].data(), inbox[i].size(), nullptr);
+  LocalMap dense_join(geo);
+  dense_join.join(maps[0], nullptr);
+  dense_join.join(maps[1], nullptr);
+  for (int i = 2; i < 2 + receivers; ++i) {
+    REQUIRE(maps[i].dense() == dense_join.dense());
+    for (int t = 0; t < 2; ++t) CHECK(maps[i].tile(t) == maps[2].tile(t));  // one object a tile
+  }
+  CHECK(maps[2].tile(0) != maps[2].tile(1));
 }
