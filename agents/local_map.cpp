@@ -55,19 +55,7 @@ LocalMap::Block& LocalMap::block(int b) {
 void LocalMap::note_tile(int b, int slot) {
   Block& blk = *blocks_[b];
   const Tile& t = *blk.tiles[slot].get();
-  if (blk.version[slot] != version_) {
-    const bool new_version = change_log_.empty() || change_log_.back().version != version_;
-    if (new_version && change_log_.size() > 2 * change_log_keep_) trim_change_log();
-    // the tile's earlier entry no longer tells what it holds
-    if (blk.log_at[slot] != 0) change_log_[blk.log_at[slot] - 1].content = nullptr;
-    change_log_.push_back({version_, (b << (2 * kBlockShift)) | slot, &t});
-    blk.log_at[slot] = static_cast<std::uint32_t>(change_log_.size());
-  } else {
-    assert(blk.log_at[slot] != 0);  // (this version's entries are never trimmed)
-    // another visit in this version: the first left the tile held by this
-    // map alone, so this is the same tile, but the entry must tell the one held
-    change_log_[blk.log_at[slot] - 1].content = &t;
-  }
+  if (change_log_keep_ != kNoChangeLog) log_change(b, slot);
   blk.version[slot] = version_;
   blk.max_version = version_;
   const std::uint64_t bit = std::uint64_t{1} << (slot & 63);
@@ -83,6 +71,24 @@ void LocalMap::note_tile(int b, int slot) {
     }
     if (free == need) blk.complete_mask[slot >> 6] |= bit;
   }
+}
+
+void LocalMap::log_change(int b, int slot) {
+  Block& blk = *blocks_[b];
+  const Tile* t = blk.tiles[slot].get();
+  if (blk.version[slot] == version_) {
+    assert(blk.log_at[slot] != 0);  // (this version's entries are never trimmed)
+    // another visit in this version: the first left the tile held by this
+    // map alone, so this is the same tile, but the entry must tell the one held
+    change_log_[blk.log_at[slot] - 1].content = t;
+    return;
+  }
+  const bool new_version = change_log_.empty() || change_log_.back().version != version_;
+  if (new_version && change_log_.size() > 2 * change_log_keep_) trim_change_log();
+  // the tile's earlier entry no longer tells what it holds
+  if (blk.log_at[slot] != 0) change_log_[blk.log_at[slot] - 1].content = nullptr;
+  change_log_.push_back({version_, (b << (2 * kBlockShift)) | slot, t});
+  blk.log_at[slot] = static_cast<std::uint32_t>(change_log_.size());
 }
 
 void LocalMap::trim_change_log() {

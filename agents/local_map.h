@@ -52,8 +52,11 @@ class LocalMap {
   static constexpr int kBlockShift = 4;  ///< blocks of 16 x 16 tiles
   static constexpr int kBlockTiles = 1 << (2 * kBlockShift);
   /// Recent tile changes remembered for delta sharing: up to twice this
-  /// (plus one version's worth) before older versions are dropped.
+  /// (plus one version's worth) before older versions are dropped. A map
+  /// that nobody reads changes from keeps none (kNoChangeLog), and then
+  /// tells its changes by the blocks' stamps alone.
   static constexpr std::size_t kChangeLogKeep = 2048;
+  static constexpr std::size_t kNoChangeLog = 0;
 
   LocalMap() = default;
   explicit LocalMap(const GridGeometry& geometry, std::size_t change_log_keep = kChangeLogKeep);
@@ -208,7 +211,7 @@ class LocalMap {
   template <class F>
   void for_each_tile_changed_since(LogCursor from, F&& f) const {
     assert(from.at <= log_base_ + change_log_.size());
-    if (from.at >= log_base_ && from.at <= log_base_ + change_log_.size()) {
+    if (change_log_keep_ != kNoChangeLog && from.at >= log_base_ && from.at <= log_base_ + change_log_.size()) {
       for (std::size_t k = from.at - log_base_; k < change_log_.size(); ++k) {
         const LogEntry& e = change_log_[k];
         if (e.content != nullptr) f(e.content, e.key);  // (null: the tile changed again later)
@@ -304,6 +307,8 @@ class LocalMap {
   // bookkeeping after tile `slot` of block `b` changed: version stamps, the
   // change log, the block's frontier and complete masks
   void note_tile(int b, int slot);
+  // (from note_tile, before the tile's version stamp is set)
+  void log_change(int b, int slot);
   void trim_change_log();
   void note_drop(int tile);
 

@@ -326,7 +326,7 @@ TEST_CASE("the change log gives each tile changed since a cursor once, as the ma
           "[local_map][change_log]") {
   const GridGeometry geo{560, 140, 0.02};  // 18 x 5 tiles, in two block columns
   // a short log is trimmed often, so older cursors fall back to the blocks
-  const std::size_t keep = GENERATE(std::size_t{4}, std::size_t{64}, LocalMap::kChangeLogKeep);
+  const std::size_t keep = GENERATE(LocalMap::kNoChangeLog, std::size_t{4}, std::size_t{64}, LocalMap::kChangeLogKeep);
   INFO("change log keeps " << keep);
   std::mt19937 rng(7);
   LocalMap map(geo, keep), other(geo, keep);

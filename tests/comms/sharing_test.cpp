@@ -11,7 +11,7 @@ TEST_CASE("delta sharing equals the dense full-map join on random histories", "[
   const GridGeometry geo{560, 70, 0.02};  // two blocks of tiles
   const int robots = 5;
   // a short change log makes senders fall back to their blocks' stamps
-  const std::size_t keep = GENERATE(std::size_t{4}, std::size_t{64}, LocalMap::kChangeLogKeep);
+  const std::size_t keep = GENERATE(LocalMap::kNoChangeLog, std::size_t{4}, std::size_t{64}, LocalMap::kChangeLogKeep);
   // in rounds, receivers pool the tiles they join
   const bool rounds = GENERATE(false, true);
   INFO("change log keeps " << keep << (rounds ? ", in rounds" : ""));
