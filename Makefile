@@ -29,7 +29,7 @@ bench: build
 	./$(BUILD)/bench/trial_throughput
 	./$(BUILD)/bench/study_throughput
 	./$(BUILD)/bench/micro
-	./$(BUILD)/bench/scaling --seconds 30 --rows 100,1000
+	./$(BUILD)/bench/scaling --seconds 30 --rows 100,1000 --ceiling
 	./$(BUILD)/bench/frontier_far
 
 clean:
