@@ -87,7 +87,7 @@ void LocalMap::log_change(int b, int slot) {
   if (new_version && change_log_.size() > 2 * change_log_keep_) trim_change_log();
   // the tile's earlier entry no longer tells what it holds
   if (blk.log_at[slot] != 0) change_log_[blk.log_at[slot] - 1].content = nullptr;
-  change_log_.push_back({version_, (b << (2 * kBlockShift)) | slot, t});
+  change_log_.push_back({version_, make_key(b, slot), t});
   blk.log_at[slot] = static_cast<std::uint32_t>(change_log_.size());
 }
 
@@ -99,7 +99,7 @@ void LocalMap::trim_change_log() {
   const auto cut = std::upper_bound(change_log_.begin(), change_log_.end(), last_dropped,
                                     [](std::uint32_t v, const LogEntry& e) { return v < e.version; });
   auto at = [&](const LogEntry& e) -> std::uint32_t& {
-    return blocks_[e.key >> (2 * kBlockShift)]->log_at[e.key & (kBlockTiles - 1)];
+    return blocks_[key_block(e.key)]->log_at[key_slot(e.key)];
   };
   for (auto e = change_log_.begin(); e != cut; ++e) {
     if (e->content != nullptr) at(*e) = 0;

@@ -222,24 +222,24 @@ class LocalMap {
       const Block& blk = *blocks_[b];
       if (blk.max_version <= from.version) continue;
       for (int s = 0; s < kBlockTiles; ++s) {
-        if (blk.version[s] > from.version) f(blk.tiles[s].get(), (b << (2 * kBlockShift)) | s);
+        if (blk.version[s] > from.version) f(blk.tiles[s].get(), make_key(b, s));
       }
     }
   }
   /// A tile's key: its block and slot, as block << 8 | slot. Every map of one
   /// geometry keys its tiles alike, and a key finds its tile without the
   /// division a tile index takes.
-  [[nodiscard]] int key_of(int tile) const { return (block_of(tile) << (2 * kBlockShift)) | slot_of(tile); }
-  [[nodiscard]] int index_of(int key) const { return tile_index(key >> (2 * kBlockShift), key & (kBlockTiles - 1)); }
+  [[nodiscard]] int key_of(int tile) const { return make_key(block_of(tile), slot_of(tile)); }
+  [[nodiscard]] int index_of(int key) const { return tile_index(key_block(key), key_slot(key)); }
   /// The tile with this key, or null.
   [[nodiscard]] const Tile* tile_by_key(int key) const {
-    const Block* b = blocks_[key >> (2 * kBlockShift)].get();
-    return b == nullptr ? nullptr : b->tiles[key & (kBlockTiles - 1)].get();
+    const Block* b = blocks_[key_block(key)].get();
+    return b == nullptr ? nullptr : b->tiles[key_slot(key)].get();
   }
   /// Whether the tile with this key changed after `version`.
   [[nodiscard]] bool changed_since_by_key(int key, std::uint32_t version) const {
-    const Block* b = blocks_[key >> (2 * kBlockShift)].get();
-    return b != nullptr && b->version[key & (kBlockTiles - 1)] > version;
+    const Block* b = blocks_[key_block(key)].get();
+    return b != nullptr && b->version[key_slot(key)] > version;
   }
   /// Calls f(tile index) for every tile where a cell fell (WALL freed by a
   /// scan) after `version`: there a receiver may know less than a sender it
@@ -278,6 +278,10 @@ class LocalMap {
   class Writer;  // integrate's and apply's cell writes
   friend struct CompleteTilesProbe;
 
+  // a tile key's parts (key_of)
+  [[nodiscard]] static int make_key(int block, int slot) { return (block << (2 * kBlockShift)) | slot; }
+  [[nodiscard]] static int key_block(int key) { return key >> (2 * kBlockShift); }
+  [[nodiscard]] static int key_slot(int key) { return key & (kBlockTiles - 1); }
   [[nodiscard]] int block_of(int tile) const { return block_at(tile % tiles_x_, tile / tiles_x_); }
   [[nodiscard]] static int slot_of_xy(int tx, int ty) {
     constexpr int m = (1 << kBlockShift) - 1;
