@@ -77,10 +77,9 @@ void LocalMap::log_change(int b, int slot) {
   Block& blk = *blocks_[b];
   const Tile* t = blk.tiles[slot].get();
   if (blk.version[slot] == version_) {
-    assert(blk.log_at[slot] != 0);  // (this version's entries are never trimmed)
-    // another visit in this version: the first left the tile held by this
-    // map alone, so this is the same tile, but the entry must tell the one held
-    change_log_[blk.log_at[slot] - 1].content = t;
+    // another visit in this version: its first left the tile held by this
+    // map alone, so the entry already names it (and is never trimmed yet)
+    assert(blk.log_at[slot] != 0 && change_log_[blk.log_at[slot] - 1].content == t);
     return;
   }
   const bool new_version = change_log_.empty() || change_log_.back().version != version_;

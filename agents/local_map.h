@@ -207,10 +207,10 @@ class LocalMap {
   [[nodiscard]] LogCursor cursor() const { return {version_, log_base_ + change_log_.size()}; }
   /// Calls f(this map's tile, its key) once for every tile changed after
   /// `from` (a cursor of this map), from the recent-change log while it
-  /// reaches back that far, else by the blocks' stamps.
+  /// reaches back that far, else by the blocks' stamps (also for a cursor
+  /// past the log's end, which no cursor of this map is).
   template <class F>
   void for_each_tile_changed_since(LogCursor from, F&& f) const {
-    assert(from.at <= log_base_ + change_log_.size());
     if (change_log_keep_ != kNoChangeLog && from.at >= log_base_ && from.at <= log_base_ + change_log_.size()) {
       for (std::size_t k = from.at - log_base_; k < change_log_.size(); ++k) {
         const LogEntry& e = change_log_[k];

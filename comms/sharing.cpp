@@ -157,7 +157,7 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     // from now on); one borrowed is someone's already, which other
     // receivers borrow alike
     const Tile* pooled = pool_.open() && g.best == g.made.get() ? pool_.intern(g.key, g.best) : g.best;
-    out.push_back({mine.index_of(g.key), pooled == g.best ? keep_joined(g.best, g.made) : TileRef::share(pooled)});
+    out.push_back({mine.index_of(g.key), keep_joined(pooled, g.made)});
   }
   groups_.clear();  // drops the tiles made and not kept
   if (offers.capacity() > (1u << 14)) std::vector<Offer>().swap(offers);

@@ -189,10 +189,10 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   s.bumps.assign(n, 0);
   s.control_steps.assign(n, 0);
   s.share.assign(n, {});
-  // with an exact sensor, integrating a scan skips the tiles its map has
-  // complete (LocalMap::track_complete)
   // (only range sharing reads a map's recent changes)
   LocalMap blank(geo, sharing == SharingMode::range ? LocalMap::kChangeLogKeep : LocalMap::kNoChangeLog);
+  // with an exact sensor, integrating a scan skips the tiles its map has
+  // complete (LocalMap::track_complete)
   if (world.sensor.exact() && options.skip_complete_tiles) blank.track_complete(world.tile_free);
   if (sharing == SharingMode::global) {
     s.maps.push_back(std::move(blank));

@@ -124,8 +124,8 @@ World prepare_world(const Spec& spec, OccupancyGrid grid, std::string map_label)
   for (const Pose& p : w.start) seeds.push_back(g.index(g.cell_x(p.x), g.cell_y(p.y)));
   w.reachable = reachable_free_cells(w.grid, seeds);
   for (std::uint8_t r : w.reachable) w.reachable_free += r;
-  w.tile_free = ground_free_per_tile(w.grid);
   w.sensor = sensor_model(spec);
+  if (w.sensor.exact()) w.tile_free = ground_free_per_tile(w.grid);  // (only exact maps track complete tiles)
   const Calibration cal = calibrate(spec);
   w.forces.q_wall = cal.q_wall;
   w.forces.q_frontier = cal.q_frontier;

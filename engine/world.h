@@ -21,7 +21,7 @@ struct World {
   std::vector<std::uint8_t> reachable; ///< (cells) free and reachable from the start
   std::int64_t reachable_free = 0;     ///< count of reachable cells
   std::vector<Pose> start;             ///< (robots) nominal start poses
-  std::vector<std::uint16_t> tile_free; ///< (map tiles) ground_free_per_tile(grid)
+  std::vector<std::uint16_t> tile_free; ///< (map tiles) ground_free_per_tile(grid); empty unless sensor.exact()
   sensors::RangeSensorModel sensor;
   agents::ForceParams forces;
   agents::MotionParams motion;

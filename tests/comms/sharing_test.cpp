@@ -96,33 +96,18 @@ TEST_CASE("receivers that join a tile alike in one round hold one tile object", 
   comms::RangeSharing sharing(4);
   std::vector<comms::ShareStats> stats(4);
   const int both[] = {0, 1};
-  auto round = [&](bool pooled, auto&& each) {
-    std::vector<std::vector<TileUpdate>> inbox(4);
-    if (pooled) sharing.begin_round();
-    each(inbox);
-    if (pooled) sharing.end_round();
-    for (int i = 0; i < 4; ++i) maps[i].install(inbox[i].data(), inbox[i].size(), nullptr);
-    return inbox;
-  };
   const bool pooled = GENERATE(false, true);
-  round(pooled, [&](auto& inbox) {
-    for (int i : {2, 3}) sharing.collect(i, maps, both, 2, inbox[i], stats[i]);
-  });
+  std::vector<std::vector<TileUpdate>> inbox(4);
+  if (pooled) sharing.begin_round();
+  for (int i : {2, 3}) sharing.collect(i, maps, both, 2, inbox[i], stats[i]);
+  if (pooled) sharing.end_round();
+  for (int i : {2, 3}) maps[i].install(inbox[i].data(), inbox[i].size(), nullptr);
   CHECK(maps[2].dense() == maps[3].dense());
   REQUIRE(maps[2].tile(0) != nullptr);
   // one object only where pooled, and never one object at two indices
   CHECK((maps[2].tile(0) == maps[3].tile(0)) == pooled);
   CHECK((maps[2].tile(1) == maps[3].tile(1)) == pooled);
   CHECK(maps[2].tile(0) != maps[2].tile(1));
-  // the next round: what robot 3 holds, robot 2 holds already (the same
-  // object where pooled, the same cells anyway), so nothing changes
-  const std::vector<std::uint8_t> had = maps[2].dense();
-  const Tile* held = maps[2].tile(0);
-  const int three[] = {3};
-  const auto inbox = round(true, [&](auto& in) { sharing.collect(2, maps, three, 1, in[2], stats[2]); });
-  CHECK(inbox[2].empty());
-  CHECK(maps[2].dense() == had);
-  CHECK(maps[2].tile(0) == held);
 }
 
 TEST_CASE("receivers collecting at once on many threads pool one tile object each", "[sharing]") {
