@@ -292,30 +292,33 @@ void LocalMap::apply(const CellUpdate* updates, std::size_t count,
   }
 }
 
-void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellChange>* changes) {
+void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellChange>* changes,
+                       std::vector<const Tile*>* replaced) {
   ++version_;
   for (std::size_t k = 0; k < count; ++k) {
     TileUpdate& u = updates[k];
+    TileRef next = u.lent != nullptr ? TileRef::adopt(std::exchange(u.lent, nullptr)) : std::move(u.ref);
     const int b = block_of(u.tile), s = slot_of(u.tile);
     TileRef& old = block(b).tiles[s];
-    if (u.ref.get() == old.get()) continue;
+    if (next.get() == old.get()) continue;
 #ifndef NDEBUG
     for (int row = 0; row < Tile::kSize; ++row) {  // a merge lowers no cell
-      assert(!old || join_rows(old->rows[row], u.ref->rows[row]) == u.ref->rows[row]);
+      assert(!old || join_rows(old->rows[row], next->rows[row]) == next->rows[row]);
     }
 #endif
     if (changes != nullptr) {
       const int x0 = (u.tile % tiles_x_) << Tile::kShift, y0 = (u.tile / tiles_x_) << Tile::kShift;
       for (int row = 0; row < Tile::kSize; ++row) {
         const std::uint64_t was = old ? old->rows[row] : 0;
-        for (std::uint64_t l = wall_lanes(u.ref->rows[row]) & ~wall_lanes(was); l != 0; l &= l - 1) {
+        for (std::uint64_t l = wall_lanes(next->rows[row]) & ~wall_lanes(was); l != 0; l &= l - 1) {
           const int col = std::countr_zero(l) / 2;
           changes->push_back({geometry_.index(x0 + col, y0 + row),
                               static_cast<std::uint8_t>((was >> (2 * col)) & 3u), kWall});
         }
       }
     }
-    old = std::move(u.ref);
+    std::swap(old, next);  // (next now holds the tile replaced)
+    if (replaced != nullptr && next) replaced->push_back(next.release());
     note_tile(b, s);
   }
 }

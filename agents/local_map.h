@@ -39,10 +39,13 @@ struct CellChange {
   std::uint8_t after;
 };
 
-/// A tile's new content, to install with LocalMap::install.
+/// A tile's new content, to install with LocalMap::install: `ref`, or
+/// `lent`, a tile whose reference someone counts in a batch before the
+/// install (RangeSharing), which the install then adopts.
 struct TileUpdate {
   std::int32_t tile;
   TileRef ref;
+  const Tile* lent = nullptr;
 };
 
 struct CompleteTilesProbe;  // tests' and benchmarks' view of complete tiles
@@ -89,8 +92,10 @@ class LocalMap {
   /// tile held and something else (so no cell falls). Appends to `changes`
   /// the cells that became WALL: the only changes of a merge that matter to
   /// the swarm's coverage (every cell it makes known was known already in
-  /// the map it came from).
-  void install(TileUpdate* updates, std::size_t count, std::vector<CellChange>* changes);
+  /// the map it came from). With `replaced`, the references to the tiles
+  /// replaced go there, released, for the caller to drop (drop_references).
+  void install(TileUpdate* updates, std::size_t count, std::vector<CellChange>* changes,
+               std::vector<const Tile*>* replaced = nullptr);
 
   /// Joins all of `other` into this map (install's rules for `changes`).
   void join(const LocalMap& other, std::vector<CellChange>* changes);

@@ -12,7 +12,10 @@
 // thing of the caller: while anyone may write tiles (writable()), nobody
 // may take a new reference to a tile it does not hold (share() of a
 // borrowed pointer). The trial's phases keep the two apart: borrowing
-// happens only while maps are read (collect), writing only after.
+// happens only while maps are read (collect), writing only after. A count
+// may be high for a while (references given up and dropped later in a
+// batch, see add_references): then a write copies a tile it could have
+// written in place, which changes nothing but the object.
 
 #include <array>
 #include <atomic>
@@ -134,6 +137,8 @@ class TileRef {
     if (t != nullptr) t->refs.fetch_add(1, std::memory_order_relaxed);
     return TileRef(const_cast<Tile*>(t));
   }
+  /// Takes over a reference already counted (add_references).
+  static TileRef adopt(const Tile* t) { return TileRef(const_cast<Tile*>(t)); }
   TileRef(const TileRef& o) : TileRef(share(o.p_)) {}
   TileRef(TileRef&& o) noexcept : p_(std::exchange(o.p_, nullptr)) {}
   TileRef& operator=(TileRef o) noexcept {
@@ -146,6 +151,9 @@ class TileRef {
     if (p_ != nullptr && p_->refs.fetch_sub(1, std::memory_order_acq_rel) == 1) delete p_;
     p_ = nullptr;
   }
+  /// Gives the reference up without dropping it: the caller drops it later
+  /// (drop_references).
+  [[nodiscard]] const Tile* release() { return std::exchange(p_, nullptr); }
   [[nodiscard]] const Tile* get() const { return p_; }
   [[nodiscard]] const Tile* operator->() const { return p_; }
   explicit operator bool() const { return p_ != nullptr; }
@@ -159,6 +167,15 @@ class TileRef {
   explicit TileRef(Tile* p) : p_(p) {}
   Tile* p_ = nullptr;
 };
+
+/// Counts `n` more references to `t` at once (for TileRef::adopt), or drops
+/// `n` (from TileRef::release), deleting the tile with its last. One atomic
+/// for many holders: see RangeSharing, whose receivers on all threads take
+/// up the same tiles.
+inline void add_references(const Tile* t, int n) { t->refs.fetch_add(n, std::memory_order_relaxed); }
+inline void drop_references(const Tile* t, int n) {
+  if (t->refs.fetch_sub(n, std::memory_order_acq_rel) == n) delete t;
+}
 
 /// One step of joining tiles into `best`: afterwards `best` points to a
 /// tile holding the cell-wise maximum of what it held and `src`. Where that

@@ -1,9 +1,11 @@
 #include "comms/sharing.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cstdint>
 #include <cstring>
 
+#include <tbb/parallel_for.h>
 #include <xxhash.h>
 
 namespace swarmex::comms {
@@ -13,6 +15,7 @@ thread_local std::vector<const Tile*> RangeSharing::seen_;
 thread_local std::vector<int> RangeSharing::dropped_;
 thread_local std::vector<std::int32_t> RangeSharing::group_of_;
 thread_local std::vector<RangeSharing::Group> RangeSharing::groups_;
+thread_local std::vector<std::pair<const Tile*, int>> RangeSharing::count_table_;
 
 namespace {
 // a slot of a power-of-two open-addressing table
@@ -20,6 +23,67 @@ std::size_t slot_hash(std::uint64_t key, std::size_t slots) {
   return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> 32) & (slots - 1);
 }
 }  // namespace
+
+void RangeSharing::begin_round() {
+  assert(phase_ == Phase::idle);
+  pool_.begin_round();
+  phase_ = Phase::collecting;
+}
+
+void RangeSharing::end_collect() {
+  assert(phase_ == Phase::collecting);
+  count_all(lent_, 1);  // before any install can drop a lent tile's last other holder
+  phase_ = Phase::installing;
+}
+
+void RangeSharing::install(LocalMap& map, std::vector<TileUpdate>& updates, std::vector<CellChange>* changes) {
+  assert(phase_ == Phase::installing);
+  map.install(updates.data(), updates.size(), changes, &replaced_.local());
+}
+
+void RangeSharing::end_round() {
+  assert(phase_ == Phase::installing);
+  count_all(replaced_, -1);
+  phase_ = Phase::idle;
+}
+
+void RangeSharing::count_all(tbb::enumerable_thread_specific<std::vector<const Tile*>>& lists, int sign) {
+  auto count = [sign](std::vector<const Tile*>& tiles) {
+    if (tiles.empty()) return;
+    // repeats summed first (a small open-addressing table), then one
+    // atomic a tile
+    std::size_t slots = 64;
+    while (slots < 2 * tiles.size()) slots *= 2;
+    auto& table = count_table_;
+    table.assign(slots, {nullptr, 0});
+    for (const Tile* t : tiles) {
+      for (std::size_t h = slot_hash(reinterpret_cast<std::uintptr_t>(t) >> 6, slots);; h = (h + 1) & (slots - 1)) {
+        if (table[h].first == t) {
+          ++table[h].second;
+          break;
+        }
+        if (table[h].first == nullptr) {
+          table[h] = {t, 1};
+          break;
+        }
+      }
+    }
+    for (const auto& [t, n] : table) {
+      if (t == nullptr) continue;
+      if (sign > 0) add_references(t, n);
+      else drop_references(t, n);
+    }
+    tiles.clear();
+    if (tiles.capacity() > (1u << 16)) std::vector<const Tile*>().swap(tiles);
+  };
+  if (lists.size() <= 1) {
+    for (auto& tiles : lists) count(tiles);
+    return;
+  }
+  tbb::parallel_for(lists.range(1), [&](const auto& r) {
+    for (auto& tiles : r) count(tiles);
+  });
+}
 
 void RangeSharing::RoundPool::begin_round() {
   if (++round_ == 0) {  // (after 2^32 rounds) an entry's round could match again
@@ -30,7 +94,6 @@ void RangeSharing::RoundPool::begin_round() {
     }
     round_ = 1;
   }
-  open_ = true;
 }
 
 const Tile* RangeSharing::RoundPool::intern(std::int32_t key, const Tile* t) {
@@ -156,8 +219,13 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     // a tile made here is pooled (it is finished, so others may share it
     // from now on); one borrowed is someone's already, which other
     // receivers borrow alike
-    const Tile* pooled = pool_.open() && g.best == g.made.get() ? pool_.intern(g.key, g.best) : g.best;
-    out.push_back({mine.index_of(g.key), keep_joined(pooled, g.made)});
+    const Tile* pooled = phase_ == Phase::collecting && g.best == g.made.get() ? pool_.intern(g.key, g.best) : g.best;
+    if (phase_ == Phase::collecting && pooled != g.made.get()) {  // lent: counted at end_collect
+      lent_.local().push_back(pooled);
+      out.push_back({mine.index_of(g.key), TileRef(), pooled});
+    } else {
+      out.push_back({mine.index_of(g.key), keep_joined(pooled, g.made)});
+    }
   }
   groups_.clear();  // drops the tiles made and not kept
   if (offers.capacity() > (1u << 14)) std::vector<Offer>().swap(offers);

@@ -13,6 +13,8 @@
 #include <utility>
 #include <vector>
 
+#include <tbb/enumerable_thread_specific.h>
+
 #include "agents/local_map.h"
 
 namespace swarmex::comms {
@@ -36,15 +38,26 @@ class RangeSharing {
  public:
   explicit RangeSharing(int robots)
       : last_seen_(static_cast<std::size_t>(robots)) {}
+  RangeSharing(const RangeSharing&) = delete;
+  RangeSharing& operator=(const RangeSharing&) = delete;
+  /// (drops what a round cut short had replaced)
+  ~RangeSharing() { count_all(replaced_, -1); }
 
-  /// A sharing round: collects between begin_round() and end_round() pool
-  /// their joined tiles; call both while no collect runs, and end the round
-  /// before any map changes. Collects outside a round pool nothing. Within
-  /// a round, collect each receiver at most once, and keep what collect put
-  /// in `out` until the round has ended: a tile made for one receiver may
-  /// be lent to another from the pool, and only that `out` holds it.
-  void begin_round() { pool_.begin_round(); }
-  void end_round() { pool_.end_round(); }
+  /// A sharing round, each step on no thread while another runs:
+  ///   begin_round(); collect() each receiver at most once (in parallel);
+  ///   end_collect(); install() each receiver's `out` (in parallel);
+  ///   end_round(), before any map changes otherwise.
+  /// In a round, receivers that join a tile alike hold one tile object (a
+  /// tile made for one receiver is pooled and lent to the others), and the
+  /// references that receivers take up and give up are counted in a batch,
+  /// once per tile a thread, at end_collect() and end_round(): receivers on
+  /// all threads take up the same tiles, and counting each holder moves the
+  /// count's cache line between the cores every time. Collects outside a
+  /// round pool nothing and count at once (install with LocalMap::install).
+  void begin_round();
+  void end_collect();
+  void install(LocalMap& map, std::vector<TileUpdate>& updates, std::vector<CellChange>* changes);
+  void end_round();
 
   /// For receiver `self`, appends to `out` the new content of every tile
   /// where its neighbours (ids ascending) know more than it does, and
@@ -79,6 +92,7 @@ class RangeSharing {
   };
   static thread_local std::vector<std::int32_t> group_of_;
   static thread_local std::vector<Group> groups_;
+  static thread_local std::vector<std::pair<const Tile*, int>> count_table_;
 
   // The tiles made in this round, by tile key and content: a receiver
   // whose join equals one already pooled takes that tile instead. Only the
@@ -89,8 +103,6 @@ class RangeSharing {
   class RoundPool {
    public:
     void begin_round();
-    void end_round() { open_ = false; }
-    [[nodiscard]] bool open() const { return open_; }
     /// The pooled tile with key `key` and the content of `t`, pooling `t`
     /// if there is none yet.
     const Tile* intern(std::int32_t key, const Tile* t);
@@ -112,9 +124,15 @@ class RangeSharing {
     static constexpr int kShards = 64;
     Shard shards_[kShards];
     std::uint32_t round_ = 0;
-    bool open_ = false;
   };
   RoundPool pool_;
+  // what a round lends (collect) and replaces (install), per thread
+  enum class Phase { idle, collecting, installing };
+  Phase phase_ = Phase::idle;
+  tbb::enumerable_thread_specific<std::vector<const Tile*>> lent_;
+  tbb::enumerable_thread_specific<std::vector<const Tile*>> replaced_;
+  // adds (sign 1) or drops (sign -1) the references in every thread's list
+  static void count_all(tbb::enumerable_thread_specific<std::vector<const Tile*>>& lists, int sign);
 };
 
 }  // namespace swarmex::comms

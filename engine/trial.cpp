@@ -386,16 +386,17 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
         range_sharing.collect(i, s.maps, s.neighbours[i].data(),
                               static_cast<int>(s.neighbours[i].size()), s.shared[i], s.share[i]);
       });
-      range_sharing.end_round();
+      range_sharing.end_collect();
       lap(kShare);
       auto install = [&](int d) {
         const int i = s.due[d];
-        s.maps[i].install(s.shared[i].data(), s.shared[i].size(), &s.changes[i]);
+        range_sharing.install(s.maps[i], s.shared[i], &s.changes[i]);
         s.shared[i].clear();
         // a first contact can copy a whole map: do not keep that much buffer
         if (s.shared[i].capacity() > kBufferKeep) std::vector<TileUpdate>().swap(s.shared[i]);
       };
       fused(nd, std::array{kShare, kControl}, install, control);
+      range_sharing.end_round();
     } else if (sharing == SharingMode::global) {
       for (int i : s.due) {
         s.share[i].messages += 1;

@@ -1,11 +1,22 @@
 #include "comms/sharing.h"
 
 #include <catch2/catch.hpp>
+#include <map>
 #include <random>
 
 #include "engine/parallel.h"
 
 using namespace swarmex;
+
+namespace {
+// every tile's reference count is the number of maps that hold it: no
+// reference leaked, none dropped twice (a tile sits at one index of a map)
+void check_reference_counts(const std::vector<LocalMap>& maps) {
+  std::map<const Tile*, int> holders;
+  for (const LocalMap& m : maps) m.for_each_tile([&](int, const Tile& t) { ++holders[&t]; });
+  for (const auto& [t, n] : holders) REQUIRE(t->refs.load() == n);
+}
+}  // namespace
 
 TEST_CASE("delta sharing equals the dense full-map join on random histories", "[sharing]") {
   const GridGeometry geo{560, 70, 0.02};  // two blocks of tiles
@@ -66,9 +77,15 @@ TEST_CASE("delta sharing equals the dense full-map join on random histories", "[
         for (std::size_t c = 0; c < dense[i].size(); ++c) dense[i][c] = std::max(dense[i][c], before[j][c]);
       }
     }
-    if (rounds) sharing.end_round();
-    for (int i = 0; i < robots; ++i) maps[i].install(inbox[i].data(), inbox[i].size(), nullptr);
+    if (rounds) {
+      sharing.end_collect();
+      for (int i = 0; i < robots; ++i) sharing.install(maps[i], inbox[i], nullptr);
+      sharing.end_round();
+    } else {
+      for (int i = 0; i < robots; ++i) maps[i].install(inbox[i].data(), inbox[i].size(), nullptr);
+    }
     for (int i = 0; i < robots; ++i) REQUIRE(maps[i].dense() == dense[i]);
+    check_reference_counts(maps);
   }
   CHECK(drops > 0);
   for (const auto& s : stats) {
@@ -100,14 +117,20 @@ TEST_CASE("receivers that join a tile alike in one round hold one tile object", 
   std::vector<std::vector<TileUpdate>> inbox(4);
   if (pooled) sharing.begin_round();
   for (int i : {2, 3}) sharing.collect(i, maps, both, 2, inbox[i], stats[i]);
-  if (pooled) sharing.end_round();
-  for (int i : {2, 3}) maps[i].install(inbox[i].data(), inbox[i].size(), nullptr);
+  if (pooled) {
+    sharing.end_collect();
+    for (int i : {2, 3}) sharing.install(maps[i], inbox[i], nullptr);
+    sharing.end_round();
+  } else {
+    for (int i : {2, 3}) maps[i].install(inbox[i].data(), inbox[i].size(), nullptr);
+  }
   CHECK(maps[2].dense() == maps[3].dense());
   REQUIRE(maps[2].tile(0) != nullptr);
   // one object only where pooled, and never one object at two indices
   CHECK((maps[2].tile(0) == maps[3].tile(0)) == pooled);
   CHECK((maps[2].tile(1) == maps[3].tile(1)) == pooled);
   CHECK(maps[2].tile(0) != maps[2].tile(1));
+  check_reference_counts(maps);
 }
 
 TEST_CASE("receivers collecting at once on many threads pool one tile object each", "[sharing]") {
@@ -131,8 +154,11 @@ TEST_CASE("receivers collecting at once on many threads pool one tile object eac
   with_threads(8, [&] {
     for_each_index(receivers, 1, [&](int k) { sharing.collect(2 + k, maps, both, 2, inbox[2 + k], stats[2 + k]); });
   });
+  sharing.end_collect();
+  with_threads(8, [&] {
+    for_each_index(receivers, 1, [&](int k) { sharing.install(maps[2 + k], inbox[2 + k], nullptr); });
+  });
   sharing.end_round();
-  for (int i = 2; i < 2 + receivers; ++i) maps[i].install(inbox[i].data(), inbox[i].size(), nullptr);
   LocalMap dense_join(geo);
   dense_join.join(maps[0], nullptr);
   dense_join.join(maps[1], nullptr);
@@ -141,4 +167,5 @@ TEST_CASE("receivers collecting at once on many threads pool one tile object eac
     for (int t = 0; t < 2; ++t) CHECK(maps[i].tile(t) == maps[2].tile(t));  // one object a tile
   }
   CHECK(maps[2].tile(0) != maps[2].tile(1));
+  check_reference_counts(maps);
 }
