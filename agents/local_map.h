@@ -48,7 +48,7 @@ struct TileUpdate {
   const Tile* lent = nullptr;
 };
 
-struct CompleteTilesProbe;  // tests' and benchmarks' view of complete tiles
+struct CompleteTilesProbe;  // tests' and benchmarks' view of complete tiles (complete_tiles_probe.h)
 
 class LocalMap {
  public:

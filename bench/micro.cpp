@@ -11,6 +11,7 @@
 #include <numbers>
 #include <random>
 
+#include "agents/complete_tiles_probe.h"
 #include "agents/controllers.h"
 #include "agents/local_map.h"
 #include "engine/world.h"
@@ -149,15 +150,6 @@ void BM_Integrate(benchmark::State& state) {
   state.counters["cells"] = static_cast<double>(p.mean_cells);
 }
 BENCHMARK(BM_Integrate);
-
-}  // namespace
-
-// what the simulator knows of a map's complete tiles, for the benchmark
-struct swarmex::CompleteTilesProbe {
-  static bool complete(const LocalMap& m, int tx, int ty) { return m.complete(tx, ty); }
-};
-
-namespace {
 
 // the same, into a map that tells its complete tiles (every ground-truth
 // free cell FREE: the scans from 4,096 more poses have made most of them

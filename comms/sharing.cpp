@@ -85,16 +85,7 @@ void RangeSharing::count_all(tbb::enumerable_thread_specific<std::vector<const T
   });
 }
 
-void RangeSharing::RoundPool::begin_round() {
-  if (++round_ == 0) {  // (after 2^32 rounds) an entry's round could match again
-    for (Shard& shard : shards_) {
-      std::fill(shard.slots.begin(), shard.slots.end(), Entry{});
-      shard.round = 0;
-      shard.used = 0;
-    }
-    round_ = 1;
-  }
-}
+void RangeSharing::RoundPool::begin_round() { ++round_; }
 
 const Tile* RangeSharing::RoundPool::intern(std::int32_t key, const Tile* t) {
   const std::uint64_t hash = XXH3_64bits_withSeed(t->rows.data(), sizeof t->rows, static_cast<std::uint64_t>(key));

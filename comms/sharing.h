@@ -109,7 +109,7 @@ class RangeSharing {
 
    private:
     struct Entry {
-      std::uint32_t round = 0;  // the round it was pooled in
+      std::uint64_t round = 0;  // the round it was pooled in (none is 0)
       std::int32_t key = 0;
       std::uint64_t hash = 0;
       const Tile* content = nullptr;
@@ -118,12 +118,12 @@ class RangeSharing {
       std::mutex lock;
       std::vector<Entry> slots;  // open addressing, a power of two (empty until first used)
       std::size_t used = 0;      // this round's entries
-      std::uint32_t round = 0;
+      std::uint64_t round = 0;
     };
     void place(Shard& shard, const Entry& e) const;
     static constexpr int kShards = 64;
     Shard shards_[kShards];
-    std::uint32_t round_ = 0;
+    std::uint64_t round_ = 0;  // (never wraps)
   };
   RoundPool pool_;
   // what a round lends (collect) and replaces (install), per thread

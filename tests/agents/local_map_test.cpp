@@ -4,6 +4,7 @@
 #include <numbers>
 #include <random>
 
+#include "agents/complete_tiles_probe.h"
 #include "engine/raycast.h"
 #include "engine/spatial_index.h"
 #include "engine/world.h"
@@ -230,11 +231,6 @@ bool complete_by_hand(const LocalMap& m, const OccupancyGrid& truth, int tx, int
 }
 
 }  // namespace
-
-// what the simulator knows of a map's complete tiles, for these tests
-struct swarmex::CompleteTilesProbe {
-  static bool complete(const LocalMap& m, int tx, int ty) { return m.complete(tx, ty); }
-};
 
 TEST_CASE("skipping complete tiles changes no map and no change list", "[local_map][complete]") {
   const std::uint32_t seed = GENERATE(1u, 2u, 3u, 4u);
