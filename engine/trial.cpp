@@ -397,6 +397,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       };
       fused(nd, std::array{kShare, kControl}, install, control);
       range_sharing.end_round();
+      lap(kShare);
     } else if (sharing == SharingMode::global) {
       for (int i : s.due) {
         s.share[i].messages += 1;
