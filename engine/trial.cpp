@@ -357,6 +357,21 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       s.next_control[i] = k + period +
                           (jitter > 0 ? cj.integer(static_cast<std::uint64_t>(k), 0, -jitter, jitter) : 0);
     };
+    // observe, a robot's part: the swarm's coverage from its map's changes
+    // (any order of robots gives the same sum), in the last loop over the
+    // robots where no other map's changes can come later (not with the
+    // global map: its changes are spread over every robot's list, and a
+    // map's changes must come in their order)
+    std::atomic<std::int64_t> newly_covered{0}, cells_traversed{0};
+    auto observe = [&](int d) {
+      const int i = s.due[d];
+      std::int64_t delta = 0;
+      for (const CellChange& c : s.changes[i]) delta += coverage_count.update(c);
+      newly_covered.fetch_add(delta, std::memory_order_relaxed);
+      cells_traversed.fetch_add(static_cast<std::int64_t>(s.scans[i].cells.size()), std::memory_order_relaxed);
+      if (s.changes[i].capacity() > kBufferKeep) std::vector<CellChange>().swap(s.changes[i]);
+    };
+
     if (sharing == SharingMode::global) {
       double map_s = 0;
       produce_consume_in_order(nd, sense, [&](int d) {
@@ -370,7 +385,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     } else if (sharing == SharingMode::range) {
       fused(nd, std::array{kSense, kMap}, sense, integrate);
     } else {
-      fused(nd, std::array{kSense, kMap, kControl}, sense, integrate, control);
+      fused(nd, std::array{kSense, kMap, kControl, kObserve}, sense, integrate, control, observe);
     }
 
     // share: receivers join what their neighbours knew at the phase's start
@@ -395,7 +410,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
         // a first contact can copy a whole map: do not keep that much buffer
         if (s.shared[i].capacity() > kBufferKeep) std::vector<TileUpdate>().swap(s.shared[i]);
       };
-      fused(nd, std::array{kShare, kControl}, install, control);
+      fused(nd, std::array{kShare, kControl, kObserve}, install, control, observe);
       range_sharing.end_round();
       lap(kShare);
     } else if (sharing == SharingMode::global) {
@@ -409,18 +424,11 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       lap(kControl);
     }
 
-    // observe: coverage from every map change, settling, trace, stop rules
-    // in parallel, except with the global map: its changes are spread over
-    // every robot's list, and a map's changes must come in their order
-    std::atomic<std::int64_t> newly_covered{0}, cells_traversed{0};
-    for_each_index(nd, sharing == SharingMode::global ? nd : grain, [&](int d) {
-      const int i = s.due[d];
-      std::int64_t delta = 0;
-      for (const CellChange& c : s.changes[i]) delta += coverage_count.update(c);
-      newly_covered.fetch_add(delta, std::memory_order_relaxed);
-      cells_traversed.fetch_add(static_cast<std::int64_t>(s.scans[i].cells.size()), std::memory_order_relaxed);
-      if (s.changes[i].capacity() > kBufferKeep) std::vector<CellChange>().swap(s.changes[i]);
-    });
+    // observe: the coverage (with the global map, every robot's part here,
+    // in order), settling, trace, stop rules
+    if (sharing == SharingMode::global) {
+      for (int d = 0; d < nd; ++d) observe(d);
+    }
     coverage_count.add_covered(newly_covered.load());
     prof.cells_traversed += cells_traversed.load();
     prof.scans += nd;
