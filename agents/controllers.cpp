@@ -9,26 +9,36 @@ namespace {
 
 constexpr std::size_t kPullBatch = 256;
 
-// add_inverse_square for n points at (cx[j], cy[j]), in order: the terms of a
-// batch first, two at a time, then added one by one, so the sum has the
-// same bits as adding each term as it comes. (The first loop vectorises
-// only because this file is built without errno and trapping maths, which
-// change no value; with trapping maths GCC keeps its selects as branches.)
-// A point at the robot's centre adds +0.0, which changes nothing: a sum that
-// starts at +0.0 never reaches -0.0.
+// The terms of add_inverse_square for m points at (cx[j], cy[j]): the loop
+// vectorises only because this file is built without errno and trapping
+// maths, which change no value (with trapping maths GCC keeps its selects
+// as branches). It is built twice, for AVX2 (four terms at a time) and for
+// the x86-64 baseline, and the processor picks one at load time; both round
+// every operation alike (no FMA in either), so both give the same bits. A
+// point at the robot's centre gives +0.0.
+__attribute__((target_clones("avx2", "default"))) void pull_terms(
+    double x, double y, const double* cx, const double* cy, std::size_t m, double q, double radius,
+    double* tx, double* ty) {
+  for (std::size_t j = 0; j < m; ++j) {
+    const double dx = x - cx[j];
+    const double dy = y - cy[j];
+    const double d2 = dx * dx + dy * dy;
+    const double s = inverse_square_scale(d2, q, radius);
+    tx[j] = d2 > 0.0 ? s * dx : 0.0;
+    ty[j] = d2 > 0.0 ? s * dy : 0.0;
+  }
+}
+
+// add_inverse_square for n points, in order: a batch's terms first, then
+// added one by one, so the sum has the same bits as adding each term as it
+// comes (a +0.0 changes nothing: a sum that starts at +0.0 never reaches
+// -0.0).
 void add_pulls(double x, double y, const double* cx, const double* cy, std::size_t n, double q,
                double radius, Eigen::Vector2d& f) {
   double tx[kPullBatch], ty[kPullBatch];
   for (std::size_t b = 0; b < n; b += kPullBatch) {
     const std::size_t m = std::min(kPullBatch, n - b);
-    for (std::size_t j = 0; j < m; ++j) {
-      const double dx = x - cx[b + j];
-      const double dy = y - cy[b + j];
-      const double d2 = dx * dx + dy * dy;
-      const double s = inverse_square_scale(d2, q, radius);
-      tx[j] = d2 > 0.0 ? s * dx : 0.0;
-      ty[j] = d2 > 0.0 ? s * dy : 0.0;
-    }
+    pull_terms(x, y, cx + b, cy + b, m, q, radius, tx, ty);
     for (std::size_t j = 0; j < m; ++j) {
       f.x() += tx[j];
       f.y() += ty[j];
