@@ -318,7 +318,10 @@ void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellC
       }
     }
     std::swap(old, next);  // (next now holds the tile replaced)
-    if (replaced != nullptr && next) replaced->push_back(next.release());
+    if (replaced != nullptr && next) {
+      replaced->push_back(next.get());  // (then released: a failed push drops it as usual)
+      static_cast<void>(next.release());
+    }
     note_tile(b, s);
   }
 }

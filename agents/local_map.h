@@ -17,6 +17,7 @@
 #include <limits>
 #include <memory>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "agents/tile.h"
@@ -46,6 +47,16 @@ struct TileUpdate {
   std::int32_t tile;
   TileRef ref;
   const Tile* lent = nullptr;
+
+  TileUpdate(std::int32_t t, TileRef r, const Tile* l = nullptr) : tile(t), ref(std::move(r)), lent(l) {}
+  // moved, never copied: a lent reference is adopted once
+  TileUpdate(TileUpdate&& o) noexcept : tile(o.tile), ref(std::move(o.ref)), lent(std::exchange(o.lent, nullptr)) {}
+  TileUpdate& operator=(TileUpdate&& o) noexcept {
+    tile = o.tile;
+    ref = std::move(o.ref);
+    lent = std::exchange(o.lent, nullptr);
+    return *this;
+  }
 };
 
 struct CompleteTilesProbe;  // tests' and benchmarks' view of complete tiles (complete_tiles_probe.h)

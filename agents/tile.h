@@ -13,9 +13,12 @@
 // may take a new reference to a tile it does not hold (share() of a
 // borrowed pointer). The trial's phases keep the two apart: borrowing
 // happens only while maps are read (collect), writing only after. A count
-// may be high for a while (references given up and dropped later in a
-// batch, see add_references): then a write copies a tile it could have
-// written in place, which changes nothing but the object.
+// may be low for a while (references lent during a sharing round, counted
+// in a batch at its end_collect, see add_references): nothing may write or
+// drop tiles then. It may be high for a while (references given up and
+// dropped in a batch at the round's end, drop_references): then a write
+// copies a tile it could have written in place, which changes nothing but
+// the object.
 
 #include <array>
 #include <atomic>

@@ -76,6 +76,7 @@ void RangeSharing::count_all(tbb::enumerable_thread_specific<std::vector<const T
     tiles.clear();
     if (tiles.capacity() > (1u << 16)) std::vector<const Tile*>().swap(tiles);
   };
+  if (std::all_of(lists.begin(), lists.end(), [](const auto& tiles) { return tiles.empty(); })) return;
   if (lists.size() <= 1) {
     for (auto& tiles : lists) count(tiles);
     return;
@@ -205,13 +206,14 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     Group& g = groups_[static_cast<std::size_t>(group_of_[h])];
     join_tile(g.best, g.made, o.content);
   }
+  const bool in_round = phase_ == Phase::collecting;
   for (Group& g : groups_) {
     if (g.best == g.had) continue;
     // a tile made here is pooled (it is finished, so others may share it
     // from now on); one borrowed is someone's already, which other
     // receivers borrow alike
-    const Tile* pooled = phase_ == Phase::collecting && g.best == g.made.get() ? pool_.intern(g.key, g.best) : g.best;
-    if (phase_ == Phase::collecting && pooled != g.made.get()) {  // lent: counted at end_collect
+    const Tile* pooled = in_round && g.best == g.made.get() ? pool_.intern(g.key, g.best) : g.best;
+    if (in_round && pooled != g.made.get()) {  // lent: counted at end_collect
       lent_.local().push_back(pooled);
       out.push_back({mine.index_of(g.key), TileRef(), pooled});
     } else {

@@ -63,8 +63,11 @@ class RangeSharing {
   /// where its neighbours (ids ascending) know more than it does, and
   /// records the contacts. Reads the maps only and touches only the
   /// receiver's bookkeeping, so receivers can run in parallel. The caller
-  /// then installs `out` into the receiver's map (LocalMap::install) once
-  /// no receiver is collecting any more.
+  /// then installs `out` into the receiver's map once no receiver is
+  /// collecting any more: in a round with install() after end_collect(),
+  /// every `out` of the round (a tile lent to one receiver may be held by
+  /// another's `out` alone, and each lent tile's count is taken up only by
+  /// its install); outside a round with LocalMap::install.
   void collect(int self, const std::vector<LocalMap>& maps, const int* neighbours, int count,
                std::vector<TileUpdate>& out, ShareStats& stats);
 
