@@ -12,6 +12,18 @@
 
 namespace swarmex {
 
+// three plain loops over the rows, which the compiler vectorises
+__attribute__((target_clones("avx2", "default"))) void join_all_rows(
+    const std::uint64_t* a, const std::uint64_t* b, std::uint64_t* joined, std::uint64_t& gain_a,
+    std::uint64_t& gain_b) {
+  for (int r = 0; r < Tile::kSize; ++r) joined[r] = join_rows(a[r], b[r]);
+  std::uint64_t ga = 0, gb = 0;
+  for (int r = 0; r < Tile::kSize; ++r) ga |= joined[r] ^ a[r];
+  for (int r = 0; r < Tile::kSize; ++r) gb |= joined[r] ^ b[r];
+  gain_a = ga;
+  gain_b = gb;
+}
+
 LocalMap::LocalMap(const GridGeometry& geometry, std::size_t change_log_keep)
     : geometry_(geometry),
       tiles_x_(tiles_across(geometry.width)),

@@ -180,6 +180,11 @@ inline void drop_references(const Tile* t, int n) {
   if (t->refs.fetch_sub(n, std::memory_order_acq_rel) == n) delete t;
 }
 
+/// The cell-wise join of two tiles' rows, and what it gained over each
+/// (local_map.cpp: built for AVX2 and for the baseline).
+void join_all_rows(const std::uint64_t* a, const std::uint64_t* b, std::uint64_t* joined,
+                   std::uint64_t& gain_a, std::uint64_t& gain_b);
+
 /// One step of joining tiles into `best`: afterwards `best` points to a
 /// tile holding the cell-wise maximum of what it held and `src`. Where that
 /// is `best` or `src` itself, it stays or becomes that tile (borrowed: the
@@ -193,12 +198,9 @@ inline void join_tile(const Tile*& best, TileRef& made, const Tile* src) {
     best = src;
     return;
   }
-  // three plain loops over the rows, which the compiler vectorises
   std::array<std::uint64_t, Tile::kSize> joined;
-  for (int r = 0; r < Tile::kSize; ++r) joined[r] = join_rows(best->rows[r], src->rows[r]);
-  std::uint64_t gain_best = 0, gain_src = 0;
-  for (int r = 0; r < Tile::kSize; ++r) gain_best |= joined[r] ^ best->rows[r];
-  for (int r = 0; r < Tile::kSize; ++r) gain_src |= joined[r] ^ src->rows[r];
+  std::uint64_t gain_best, gain_src;
+  join_all_rows(best->rows.data(), src->rows.data(), joined.data(), gain_best, gain_src);
   if (gain_best == 0) return;
   if (gain_src == 0) {
     best = src;
