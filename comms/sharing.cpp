@@ -22,6 +22,21 @@ namespace {
 std::size_t slot_hash(std::uint64_t key, std::size_t slots) {
   return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> 32) & (slots - 1);
 }
+// slots for a table of up to n entries (at most half full)
+std::size_t slots_for(std::size_t n) {
+  std::size_t slots = 64;
+  while (slots < 2 * n) slots *= 2;
+  return slots;
+}
+// the slot, from key's, that is empty or holds what is looked for
+template <class Slot, class Empty, class Holds>
+Slot& probe(std::vector<Slot>& table, std::uint64_t key, Empty empty, Holds holds) {
+  for (std::size_t h = slot_hash(key, table.size());; h = (h + 1) & (table.size() - 1)) {
+    if (empty(table[h]) || holds(table[h])) return table[h];
+  }
+}
+// tile objects hashed by address (they are at least 64 bytes apart)
+std::uint64_t address_key(const Tile* t) { return reinterpret_cast<std::uintptr_t>(t) >> 6; }
 }  // namespace
 
 void RangeSharing::begin_round() {
@@ -52,21 +67,13 @@ void RangeSharing::count_all(tbb::enumerable_thread_specific<std::vector<const T
     if (tiles.empty()) return;
     // repeats summed first (a small open-addressing table), then one
     // atomic a tile
-    std::size_t slots = 64;
-    while (slots < 2 * tiles.size()) slots *= 2;
     auto& table = count_table_;
-    table.assign(slots, {nullptr, 0});
+    table.assign(slots_for(tiles.size()), {nullptr, 0});
     for (const Tile* t : tiles) {
-      for (std::size_t h = slot_hash(reinterpret_cast<std::uintptr_t>(t) >> 6, slots);; h = (h + 1) & (slots - 1)) {
-        if (table[h].first == t) {
-          ++table[h].second;
-          break;
-        }
-        if (table[h].first == nullptr) {
-          table[h] = {t, 1};
-          break;
-        }
-      }
+      auto& e = probe(table, address_key(t), [](const auto& e) { return e.first == nullptr; },
+                      [t](const auto& e) { return e.first == t; });
+      e.first = t;
+      ++e.second;
     }
     for (const auto& [t, n] : table) {
       if (t == nullptr) continue;
@@ -163,29 +170,21 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
   // join's result does not depend on their order). Many senders offer the
   // same tile object; a tile object only ever sits at one index, so the
   // object alone says which offers are repeats.
-  std::size_t slots = 64;
-  while (slots < 2 * offers.size()) slots *= 2;
-  seen_.assign(slots, nullptr);
+  seen_.assign(slots_for(offers.size()), nullptr);
   std::size_t kept = 0;
   for (const Offer& o : offers) {
-    for (std::size_t h = slot_hash(reinterpret_cast<std::uintptr_t>(o.content) >> 6, slots);;
-         h = (h + 1) & (slots - 1)) {
-      const Tile*& e = seen_[h];
-      if (e == o.content) break;
-      if (e == nullptr) {
-        e = o.content;
-        offers[kept++] = o;
-        break;
-      }
+    const Tile*& e = probe(seen_, address_key(o.content), [](const Tile* e) { return e == nullptr; },
+                           [&o](const Tile* e) { return e == o.content; });
+    if (e == nullptr) {
+      e = o.content;
+      offers[kept++] = o;
     }
   }
   offers.resize(kept);
   // group the offers by tile (joins within a tile commute, and tiles are
   // installed independently, so no order is needed): a small open-addressing
   // table from tile key to its group
-  slots = 64;
-  while (slots < 2 * kept) slots *= 2;
-  group_of_.assign(slots, -1);
+  group_of_.assign(slots_for(kept), -1);
   groups_.clear();
   for (std::size_t k = 0; k < kept; ++k) {
     const Offer& o = offers[k];
@@ -194,16 +193,14 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
       const char* next = reinterpret_cast<const char*>(offers[k + 2].content->rows.data());
       for (int line = 0; line < static_cast<int>(sizeof(Tile::rows)); line += 64) __builtin_prefetch(next + line);
     }
-    std::size_t h = slot_hash(static_cast<std::uint64_t>(o.key), slots);
-    while (group_of_[h] >= 0 && groups_[static_cast<std::size_t>(group_of_[h])].key != o.key) {
-      h = (h + 1) & (slots - 1);
-    }
-    if (group_of_[h] < 0) {
-      group_of_[h] = static_cast<std::int32_t>(groups_.size());
+    std::int32_t& at = probe(group_of_, static_cast<std::uint64_t>(o.key), [](std::int32_t at) { return at < 0; },
+                             [&o](std::int32_t at) { return groups_[static_cast<std::size_t>(at)].key == o.key; });
+    if (at < 0) {
+      at = static_cast<std::int32_t>(groups_.size());
       const Tile* had = mine.tile_by_key(o.key);
       groups_.push_back({o.key, had, had, TileRef()});
     }
-    Group& g = groups_[static_cast<std::size_t>(group_of_[h])];
+    Group& g = groups_[static_cast<std::size_t>(at)];
     join_tile(g.best, g.made, o.content);
   }
   const bool in_round = phase_ == Phase::collecting;
