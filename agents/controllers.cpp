@@ -14,9 +14,9 @@ constexpr std::size_t kPullBatch = 256;
 // maths, which change no value (with trapping maths GCC keeps its selects
 // as branches). It is built twice, for AVX2 (four terms at a time) and for
 // the x86-64 baseline, and the processor picks one at load time; both round
-// every operation alike (no FMA in either: -ffp-contract=off, CMakeLists.txt),
-// so both give the same bits. A
-// point at the robot's centre gives +0.0.
+// every operation alike (no FMA in either: -ffp-contract=off in
+// CMakeLists.txt), so both give the same bits. A point at the robot's
+// centre gives +0.0.
 __attribute__((target_clones("avx2", "default"))) void pull_terms(
     double x, double y, const double* cx, const double* cy, std::size_t m, double q, double radius,
     double* tx, double* ty) {

@@ -12,7 +12,9 @@
 
 namespace swarmex {
 
-// three plain loops over the rows, which the compiler vectorises
+// three plain loops over the rows, which the compiler vectorises; built
+// for AVX2 (four rows at a time) and for the x86-64 baseline, the loader
+// picking one (integer operations: both give the same result)
 __attribute__((target_clones("avx2", "default"))) void join_all_rows(
     const std::uint64_t* a, const std::uint64_t* b, std::uint64_t* joined, std::uint64_t& gain_a,
     std::uint64_t& gain_b) {
