@@ -103,31 +103,25 @@ const Tile* RangeSharing::RoundPool::intern(std::int32_t key, const Tile* t) {
     shard.round = round_;
     shard.used = 0;
   }
-  const std::size_t mask = shard.slots.size() - 1;  // (an empty table: none to find)
-  for (std::size_t h = (hash >> 8) & mask; !shard.slots.empty(); h = (h + 1) & mask) {
-    const Entry& e = shard.slots[h];
-    if (e.round != round_) break;
-    if (e.hash == hash && e.key == key && std::memcmp(e.content->rows.data(), t->rows.data(), sizeof t->rows) == 0) {
-      return e.content;
-    }
+  // a slot holding an entry of a round past is free
+  auto stale = [this](const Entry& e) { return e.round != round_; };
+  auto none = [](const Entry&) { return false; };
+  if (!shard.slots.empty()) {
+    const Entry& e = probe(shard.slots, hash, stale, [&](const Entry& e) {
+      return e.hash == hash && e.key == key && std::memcmp(e.content->rows.data(), t->rows.data(), sizeof t->rows) == 0;
+    });
+    if (!stale(e)) return e.content;
   }
   if (2 * (shard.used + 1) > shard.slots.size()) {  // grow, keeping this round's entries
     std::vector<Entry> old(std::max<std::size_t>(64, 2 * shard.slots.size()));
     old.swap(shard.slots);
     for (const Entry& e : old) {
-      if (e.round == round_) place(shard, e);
+      if (!stale(e)) probe(shard.slots, e.hash, stale, none) = e;
     }
   }
-  place(shard, {round_, key, hash, t});
+  probe(shard.slots, hash, stale, none) = {round_, key, hash, t};
   ++shard.used;
   return t;
-}
-
-void RangeSharing::RoundPool::place(Shard& shard, const Entry& e) const {
-  const std::size_t mask = shard.slots.size() - 1;
-  std::size_t h = (e.hash >> 8) & mask;
-  while (shard.slots[h].round == round_) h = (h + 1) & mask;
-  shard.slots[h] = e;
 }
 
 void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const int* neighbours,

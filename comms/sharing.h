@@ -123,7 +123,6 @@ class RangeSharing {
       std::size_t used = 0;      // this round's entries
       std::uint64_t round = 0;
     };
-    void place(Shard& shard, const Entry& e) const;
     static constexpr int kShards = 64;
     Shard shards_[kShards];
     std::uint64_t round_ = 0;  // (never wraps)
