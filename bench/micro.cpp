@@ -91,6 +91,36 @@ void BM_Scan(benchmark::State& state) {
 // doing wholly independent work get on this machine)
 BENCHMARK(BM_Scan)->Threads(1)->Threads(2)->UseRealTime();
 
+// one 35-beam scan from a random reachable pose of a caves world
+// `state.range(0)` metres on a side (the scale rows' 100 and 300 m worlds
+// do not fit in the caches): what the ground truth's memory layout costs
+// a scan, against BM_Scan's 10 m world
+void BM_ScanWide(benchmark::State& state) {
+  const int side = static_cast<int>(state.range(0));
+  const World w = prepare_world(parse_scenario("", "micro", {"robots=1", "world_size_m=" + std::to_string(side)}));
+  const GridGeometry& g = w.grid.geometry();
+  std::mt19937 rng(11);
+  std::vector<Pose> at;
+  while (at.size() < 4096) {
+    const auto cell = static_cast<std::int32_t>(rng() % w.reachable.size());
+    if (w.reachable[cell] == 0) continue;
+    at.push_back({g.center_x(cell % g.width), g.center_y(cell / g.width),
+                  std::uniform_real_distribution<double>(-std::numbers::pi, std::numbers::pi)(rng)});
+  }
+  Scan scan;
+  std::vector<int> scratch;
+  const RandomStream r(1, 0, Purpose::range_noise);
+  std::size_t k = 0;
+  std::int64_t cells = 0;
+  for (auto _ : state) {
+    sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, at[k++ % at.size()], r, r, 0, scan, scratch);
+    cells += static_cast<std::int64_t>(scan.cells.size());
+    benchmark::DoNotOptimize(scan.cells.data());
+  }
+  state.SetItemsProcessed(cells);
+}
+BENCHMARK(BM_ScanWide)->Arg(10)->Arg(100)->Arg(300)->Unit(benchmark::kMicrosecond);
+
 // a chain of dependent loads through a random cycle over `KiB` of memory,
 // one thread alone or two at once, each on its own cycle: how much a
 // second busy thread slows the first through the caches the cores share
