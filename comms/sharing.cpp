@@ -141,10 +141,23 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     // the receiver's own knowledge fell since (a tile in both is sent once);
     // a tile the receiver holds already, the very object, needs no join
     std::int64_t sent = 0;
-    theirs.for_each_tile_changed_since(it->sender_at, [&](const Tile* c, int key) {
-      ++sent;
-      if (mine.tile_by_key(key) != c) offers.push_back({key, c});
-    });
+    // (from the log without a branch an entry: whether an entry is kept
+    // follows no pattern the processor could learn)
+    if (const std::ptrdiff_t logged = theirs.logged_since(it->sender_at); logged >= 0) {
+      std::size_t kept = offers.size();
+      offers.resize(kept + static_cast<std::size_t>(logged));
+      theirs.for_each_logged_since(it->sender_at, [&](const Tile* c, int key) {
+        offers[kept] = {key, c};
+        sent += c != nullptr;
+        kept += static_cast<std::size_t>((c != nullptr) & (mine.tile_by_key(key) != c));
+      });
+      offers.resize(kept);
+    } else {
+      theirs.for_each_tile_changed_since(it->sender_at, [&](const Tile* c, int key) {
+        ++sent;
+        if (mine.tile_by_key(key) != c) offers.push_back({key, c});
+      });
+    }
     dropped.clear();
     mine.for_each_tile_dropped_since(it->receiver_version, [&](int t) { dropped.push_back(mine.key_of(t)); });
     std::sort(dropped.begin(), dropped.end());

@@ -156,7 +156,10 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   const GridGeometry& geo = world.grid.geometry();
   const SharingMode sharing = spec.sharing();
   const double dt = spec.physics_tick_s;
-  const int grain = options.grain > 0 ? options.grain : 8;
+  // a robot a task: at 100 robots a step's 25 or so scans split into
+  // chunks of 8 left one thread waiting on the other's last chunk (grain 1
+  // against 8: 2.71 against 2.85 s, 100 robots without sharing)
+  const int grain = options.grain > 0 ? options.grain : 1;
   const int move_grain = options.grain > 0 ? options.grain : 512;
 
   std::unique_ptr<agents::Controller> controller;
