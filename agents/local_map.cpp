@@ -26,6 +26,36 @@ __attribute__((target_clones("avx2", "default"))) void join_all_rows(
   gain_b = gb;
 }
 
+// (built with the processor's popcnt where it has one, and for the x86-64
+// baseline, which counts bits in a library call: both count alike)
+__attribute__((target_clones("popcnt", "default"))) void Tile::recount() {
+  int k = 0, f = 0, cs = 0, rs = 0;
+  std::uint32_t fr = 0;
+  for (int row = 0; row < kSize; ++row) {
+    k += std::popcount(known_lanes(rows[row]));
+    const std::uint64_t fl = frontier_lanes(rows[row]);
+    const int n = std::popcount(fl);
+    f += n;
+    rs += n * row;
+    if (n > 0) fr |= std::uint32_t{1} << row;
+    for (std::uint64_t l = fl; l != 0; l &= l - 1) cs += std::countr_zero(l) / 2;
+  }
+  known = static_cast<std::uint16_t>(k);
+  frontiers = static_cast<std::uint16_t>(f);
+  frontier_col_sum = static_cast<std::uint16_t>(cs);
+  frontier_row_sum = static_cast<std::uint16_t>(rs);
+  frontier_rows = fr;
+}
+
+namespace {
+// a tile's FREE cells (built like Tile::recount)
+__attribute__((target_clones("popcnt", "default"))) int count_free(const Tile& t) {
+  int free = 0;
+  for (std::uint64_t r : t.rows) free += std::popcount(free_lanes(r));
+  return free;
+}
+}  // namespace
+
 LocalMap::LocalMap(const GridGeometry& geometry, std::size_t change_log_keep)
     : geometry_(geometry),
       tiles_x_(tiles_across(geometry.width)),
@@ -79,11 +109,8 @@ void LocalMap::note_tile(int b, int slot) {
   // FREE cell falls
   if (free_cells_ != nullptr && (blk.complete_mask[slot >> 6] & bit) == 0) {
     const int need = free_cells_[tile_index(b, slot)];
-    int free = 0;
-    if (t.known - t.frontiers >= need) {  // (FREE cells are known and not FRONTIER)
-      for (std::uint64_t r : t.rows) free += std::popcount(free_lanes(r));
-    }
-    if (free == need) blk.complete_mask[slot >> 6] |= bit;
+    // (FREE cells are known and not FRONTIER)
+    if (t.known - t.frontiers >= need && count_free(t) == need) blk.complete_mask[slot >> 6] |= bit;
   }
 }
 

@@ -109,25 +109,6 @@ inline void Tile::operator delete(void* p) noexcept { TilePool::deallocate(p); }
   return (a & m) | (b & ~m);
 }
 
-inline void Tile::recount() {
-  int k = 0, f = 0, cs = 0, rs = 0;
-  std::uint32_t fr = 0;
-  for (int row = 0; row < kSize; ++row) {
-    k += std::popcount(known_lanes(rows[row]));
-    const std::uint64_t fl = frontier_lanes(rows[row]);
-    const int n = std::popcount(fl);
-    f += n;
-    rs += n * row;
-    if (n > 0) fr |= std::uint32_t{1} << row;
-    for (std::uint64_t l = fl; l != 0; l &= l - 1) cs += std::countr_zero(l) / 2;
-  }
-  known = static_cast<std::uint16_t>(k);
-  frontiers = static_cast<std::uint16_t>(f);
-  frontier_col_sum = static_cast<std::uint16_t>(cs);
-  frontier_row_sum = static_cast<std::uint16_t>(rs);
-  frontier_rows = fr;
-}
-
 /// One counted reference to a tile (or none).
 class TileRef {
  public:
