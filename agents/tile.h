@@ -22,7 +22,6 @@
 
 #include <array>
 #include <atomic>
-#include <bit>
 #include <cstdint>
 #include <utility>
 
@@ -71,7 +70,8 @@ struct Tile {
   void set(int col, int row, std::uint8_t v) {
     rows[row] = (rows[row] & ~(std::uint64_t{3} << (2 * col))) | (std::uint64_t{v} << (2 * col));
   }
-  /// Recomputes the counts and sums from the cells.
+  /// Recomputes the counts and sums from the cells (in local_map.cpp,
+  /// built twice, as join_all_rows is).
   void recount();
   /// Keeps the counts and sums when cell (col, row) went from `before` to
   /// `after` (call it after the cell is set).

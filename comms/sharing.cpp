@@ -141,15 +141,17 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     // the receiver's own knowledge fell since (a tile in both is sent once);
     // a tile the receiver holds already, the very object, needs no join
     std::int64_t sent = 0;
-    // (from the log without a branch an entry: whether an entry is kept
-    // follows no pattern the processor could learn)
+    // (from the log without a branch on whether the receiver holds the
+    // tile, which follows no pattern the processor could learn; entries
+    // changed again later come in runs)
     if (const std::ptrdiff_t logged = theirs.logged_since(it->sender_at); logged >= 0) {
       std::size_t kept = offers.size();
       offers.resize(kept + static_cast<std::size_t>(logged));
       theirs.for_each_logged_since(it->sender_at, [&](const Tile* c, int key) {
+        if (c == nullptr) return;  // (the tile changed again later)
         offers[kept] = {key, c};
-        sent += c != nullptr;
-        kept += static_cast<std::size_t>((c != nullptr) & (mine.tile_by_key(key) != c));
+        ++sent;
+        kept += static_cast<std::size_t>(mine.tile_by_key(key) != c);
       });
       offers.resize(kept);
     } else {
