@@ -227,9 +227,11 @@ class LocalMap {
   /// past the log's end, which no cursor of this map is).
   template <class F>
   void for_each_tile_changed_since(LogCursor from, F&& f) const {
-    if (for_each_logged_since(from, [&f](const Tile* c, int key) {
-          if (c != nullptr) f(c, key);
-        })) {
+    if (logged_since(from) >= 0) {
+      for (std::size_t k = from.at - log_base_; k < change_log_.size(); ++k) {
+        const LogEntry& e = change_log_[k];
+        if (e.content != nullptr) f(e.content, e.key);  // (null: the tile changed again later)
+      }
       return;
     }
     for (int b : block_list_) {
@@ -245,19 +247,9 @@ class LocalMap {
   /// division a tile index takes.
   [[nodiscard]] int key_of(int tile) const { return make_key(block_of(tile), slot_of(tile)); }
   [[nodiscard]] int index_of(int key) const { return tile_index(key_block(key), key_slot(key)); }
-  /// Calls f(tile or null, key) for every entry of the recent-change log
-  /// after `from`, null where the tile changed again later (so it comes
-  /// again), and returns true; returns false, calling nothing, where the log
-  /// does not reach back that far (for_each_tile_changed_since walks the
-  /// blocks then).
-  template <class F>
-  bool for_each_logged_since(LogCursor from, F&& f) const {
-    if (logged_since(from) < 0) return false;
-    for (std::size_t k = from.at - log_base_; k < change_log_.size(); ++k) f(change_log_[k].content, change_log_[k].key);
-    return true;
-  }
-  /// How many entries for_each_logged_since(from) calls f with (-1: none,
-  /// the log does not reach back that far).
+  /// How many entries of the recent-change log come after `from`, so at
+  /// most how many tiles for_each_tile_changed_since(from) gives (-1: the
+  /// log does not reach back that far, and it walks the blocks).
   [[nodiscard]] std::ptrdiff_t logged_since(LogCursor from) const {
     if (change_log_keep_ == kNoChangeLog || from.at < log_base_ || from.at > log_base_ + change_log_.size()) return -1;
     return static_cast<std::ptrdiff_t>(log_base_ + change_log_.size() - from.at);

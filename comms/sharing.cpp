@@ -147,8 +147,7 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     if (const std::ptrdiff_t logged = theirs.logged_since(it->sender_at); logged >= 0) {
       std::size_t kept = offers.size();
       offers.resize(kept + static_cast<std::size_t>(logged));
-      theirs.for_each_logged_since(it->sender_at, [&](const Tile* c, int key) {
-        if (c == nullptr) return;  // (the tile changed again later)
+      theirs.for_each_tile_changed_since(it->sender_at, [&](const Tile* c, int key) {
         offers[kept] = {key, c};
         ++sent;
         kept += static_cast<std::size_t>(mine.tile_by_key(key) != c);
