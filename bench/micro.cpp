@@ -71,21 +71,24 @@ const PoseScans& pose_scans() {
   return p;
 }
 
-// one 35-beam scan; items = cells entered
-void BM_Scan(benchmark::State& state) {
-  const World& w = caves();
+// one 35-beam scan of `w` an iteration, from the poses `at` in turn;
+// items = cells entered
+void time_scans(benchmark::State& state, const World& w, const std::vector<Pose>& at) {
   Scan scan;
   std::vector<int> scratch;
   const RandomStream r(1, 0, Purpose::range_noise);
   std::size_t k = 0;
   std::int64_t cells = 0;
   for (auto _ : state) {
-    sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, poses()[k++ % poses().size()], r, r, 0, scan, scratch);
+    sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, at[k++ % at.size()], r, r, 0, scan, scratch);
     cells += static_cast<std::int64_t>(scan.cells.size());
     benchmark::DoNotOptimize(scan.cells.data());
   }
   state.SetItemsProcessed(cells);
 }
+
+// one 35-beam scan of the 10 m caves
+void BM_Scan(benchmark::State& state) { time_scans(state, caves(), poses()); }
 // (threads:2: two threads scan at once, each on its own; items_per_second
 // counts both, so over threads:1's it is the speed-up that two threads
 // doing wholly independent work get on this machine)
@@ -107,17 +110,7 @@ void BM_ScanWide(benchmark::State& state) {
     at.push_back({g.center_x(cell % g.width), g.center_y(cell / g.width),
                   std::uniform_real_distribution<double>(-std::numbers::pi, std::numbers::pi)(rng)});
   }
-  Scan scan;
-  std::vector<int> scratch;
-  const RandomStream r(1, 0, Purpose::range_noise);
-  std::size_t k = 0;
-  std::int64_t cells = 0;
-  for (auto _ : state) {
-    sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, at[k++ % at.size()], r, r, 0, scan, scratch);
-    cells += static_cast<std::int64_t>(scan.cells.size());
-    benchmark::DoNotOptimize(scan.cells.data());
-  }
-  state.SetItemsProcessed(cells);
+  time_scans(state, w, at);
 }
 BENCHMARK(BM_ScanWide)->Arg(10)->Arg(100)->Arg(300)->Unit(benchmark::kMicrosecond);
 
