@@ -337,6 +337,15 @@ void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellC
                        std::vector<const Tile*>* replaced) {
   ++version_;
   for (std::size_t k = 0; k < count; ++k) {
+    if (k + 2 < count) {  // the slot two updates on: its lines of the block, fetched now
+      const int t = updates[k + 2].tile;
+      if (const Block* ahead = blocks_[block_of(t)].get(); ahead != nullptr) {
+        const int s = slot_of(t);
+        __builtin_prefetch(&ahead->tiles[s]);
+        __builtin_prefetch(&ahead->version[s]);
+        __builtin_prefetch(&ahead->log_at[s]);
+      }
+    }
     TileUpdate& u = updates[k];
     TileRef next = u.lent != nullptr ? TileRef::adopt(std::exchange(u.lent, nullptr)) : std::move(u.ref);
     const int b = block_of(u.tile), s = slot_of(u.tile);
