@@ -153,7 +153,7 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
         kept += static_cast<std::size_t>(mine.tile_by_key(key) != c);
       });
       offers.resize(kept);
-    } else {
+    } else {  // (the blocks' walk, whose count is not known ahead, appends)
       theirs.for_each_tile_changed_since(it->sender_at, [&](const Tile* c, int key) {
         ++sent;
         if (mine.tile_by_key(key) != c) offers.push_back({key, c});
