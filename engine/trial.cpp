@@ -49,6 +49,9 @@ using Clock = std::chrono::steady_clock;
 // per-robot buffers larger than this many entries are freed after use
 constexpr std::size_t kBufferKeep = 1 << 14;
 
+// per thread: the scan being taken and integrated (see scan_of below)
+thread_local Scan t_scan_;
+
 /// Everything that changes during a trial, as flat arrays by robot id.
 struct State {
   int n = 0;
@@ -59,7 +62,8 @@ struct State {
   std::vector<std::uint8_t> stalled;  // (robots) this tick's move did not happen
   std::vector<std::uint8_t> was_stalled;
   std::vector<std::int64_t> next_control;  // (robots) tick of the next control step
-  std::vector<Scan> scans;            // (robots) the latest scan
+  std::vector<Scan> scans;            // (robots) the latest scan (its cells: global map only)
+  std::vector<std::int64_t> scan_cells;  // (robots) how many cells the latest scan entered
   std::vector<std::vector<TileUpdate>> shared;   // (robots) share-phase joins
   std::vector<std::vector<CellChange>> changes;  // (robots) this tick's changes to its map
   std::vector<std::vector<int>> neighbours;      // (robots) the last neighbour query's ids
@@ -184,6 +188,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   s.next_control.assign(n, 0);
   s.scans.resize(n);
   for (Scan& sc : s.scans) sc.reset(s.beams);
+  s.scan_cells.assign(n, 0);
   s.shared.resize(n);
   s.changes.resize(n);
   s.neighbours.resize(n);
@@ -294,18 +299,29 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     // takes each scan as soon as it is sensed, while the other threads sense
     // the next ones (its time is reported as the map phase's)
     const sensors::RobotBodies bodies{s.x.data(), s.y.data(), &s.index, spec.robot_radius_m};
+    // without the global map a robot integrates its scan right after taking
+    // it, on the same thread: the cells go through that thread's scratch
+    // scan, which the caches hold, instead of the robot's own, which they
+    // have let go since its last scan
+    auto scan_of = [&](int i) -> Scan& { return sharing == SharingMode::global ? s.scans[i] : t_scan_; };
     auto sense = [&](int d) {
       const int i = s.due[d];
       const RandomStream noise(seed, i, Purpose::range_noise);
       const RandomStream drop(seed, i, Purpose::beam_dropout);
+      Scan& out = scan_of(i);
       sensors::scan(world.sensor, world.grid, bodies, i, {s.x[i], s.y[i], s.theta[i]}, noise,
-                    drop, static_cast<std::uint64_t>(k), s.scans[i], s.neighbours[i]);
+                    drop, static_cast<std::uint64_t>(k), out, s.neighbours[i]);
       s.neighbour_r[i] = sensors::body_reach_m(world.sensor, bodies);  // the sensor's query
+      s.scan_cells[i] = static_cast<std::int64_t>(out.cells.size());
+      if (&out != &s.scans[i]) {  // the readings stay for control; the cells only for integrate
+        s.scans[i].range_m.assign(out.range_m.begin(), out.range_m.end());
+        s.scans[i].hit.assign(out.hit.begin(), out.hit.end());
+      }
     };
     auto integrate = [&](int d) {
       const int i = s.due[d];
       s.changes[i].clear();
-      s.map_of(i).integrate(s.scans[i], &s.changes[i]);
+      s.map_of(i).integrate(scan_of(i), &s.changes[i]);
     };
     // control: forces -> command, and the next jittered control time
     auto control = [&](int d) {
@@ -371,7 +387,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       std::int64_t delta = 0;
       for (const CellChange& c : s.changes[i]) delta += coverage_count.update(c);
       newly_covered.fetch_add(delta, std::memory_order_relaxed);
-      cells_traversed.fetch_add(static_cast<std::int64_t>(s.scans[i].cells.size()), std::memory_order_relaxed);
+      cells_traversed.fetch_add(s.scan_cells[i], std::memory_order_relaxed);
       if (s.changes[i].capacity() > kBufferKeep) std::vector<CellChange>().swap(s.changes[i]);
     };
 
