@@ -62,7 +62,8 @@ struct State {
   std::vector<std::uint8_t> stalled;  // (robots) this tick's move did not happen
   std::vector<std::uint8_t> was_stalled;
   std::vector<std::int64_t> next_control;  // (robots) tick of the next control step
-  std::vector<Scan> scans;            // (robots) the latest scan (its cells: global map only)
+  std::vector<Scan> scans;            // (robots) the latest scan's readings (no cells)
+  std::vector<Scan> slot_scans;       // (due robots) with the global map, the scans of a step
   std::vector<std::int64_t> scan_cells;  // (robots) how many cells the latest scan entered
   std::vector<std::vector<TileUpdate>> shared;   // (robots) share-phase joins
   std::vector<std::vector<CellChange>> changes;  // (robots) this tick's changes to its map
@@ -299,29 +300,31 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     // takes each scan as soon as it is sensed, while the other threads sense
     // the next ones (its time is reported as the map phase's)
     const sensors::RobotBodies bodies{s.x.data(), s.y.data(), &s.index, spec.robot_radius_m};
-    // without the global map a robot integrates its scan right after taking
-    // it, on the same thread: the cells go through that thread's scratch
-    // scan, which the caches hold, instead of the robot's own, which they
-    // have let go since its last scan
-    auto scan_of = [&](int i) -> Scan& { return sharing == SharingMode::global ? s.scans[i] : t_scan_; };
+    // a scan's cells are read once, by integrate, and go through a buffer
+    // the caches still hold instead of the robot's own, which they have let
+    // go since its last scan: without the global map a robot integrates its
+    // scan right after taking it, on the same thread, which keeps one
+    // buffer; the global map's serial step takes the scans in due order a
+    // little later, from one buffer a due slot, reused every step
+    if (sharing == SharingMode::global && s.slot_scans.size() < s.due.size()) s.slot_scans.resize(s.due.size());
+    auto scan_of = [&](int d) -> Scan& { return sharing == SharingMode::global ? s.slot_scans[d] : t_scan_; };
     auto sense = [&](int d) {
       const int i = s.due[d];
       const RandomStream noise(seed, i, Purpose::range_noise);
       const RandomStream drop(seed, i, Purpose::beam_dropout);
-      Scan& out = scan_of(i);
+      Scan& out = scan_of(d);
       sensors::scan(world.sensor, world.grid, bodies, i, {s.x[i], s.y[i], s.theta[i]}, noise,
                     drop, static_cast<std::uint64_t>(k), out, s.neighbours[i]);
       s.neighbour_r[i] = sensors::body_reach_m(world.sensor, bodies);  // the sensor's query
       s.scan_cells[i] = static_cast<std::int64_t>(out.cells.size());
-      if (&out != &s.scans[i]) {  // the readings stay for control; the cells only for integrate
-        s.scans[i].range_m.assign(out.range_m.begin(), out.range_m.end());
-        s.scans[i].hit.assign(out.hit.begin(), out.hit.end());
-      }
+      // the readings stay for control
+      s.scans[i].range_m.assign(out.range_m.begin(), out.range_m.end());
+      s.scans[i].hit.assign(out.hit.begin(), out.hit.end());
     };
     auto integrate = [&](int d) {
       const int i = s.due[d];
       s.changes[i].clear();
-      s.map_of(i).integrate(scan_of(i), &s.changes[i]);
+      s.map_of(i).integrate(scan_of(d), &s.changes[i]);
     };
     // control: forces -> command, and the next jittered control time
     auto control = [&](int d) {
@@ -545,10 +548,13 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   // where the memory goes
   double map_bytes = 0, scan_bytes = 0, buffer_bytes = 0;
   for (const LocalMap& m : s.maps) map_bytes += m.memory_bytes();
+  auto bytes_of = [](const Scan& sc) {
+    return static_cast<double>(sc.cells.capacity() * sizeof(ScanCell) + sc.end.capacity() * 4 +
+                               sc.range_m.capacity() * 8 + sc.hit.capacity());
+  };
+  for (const Scan& sc : s.slot_scans) scan_bytes += bytes_of(sc);  // (a thread's scratch not counted)
   for (int i = 0; i < n; ++i) {
-    const Scan& sc = s.scans[i];
-    scan_bytes += static_cast<double>(sc.cells.capacity() * sizeof(ScanCell) + sc.end.capacity() * 4 +
-                                      sc.range_m.capacity() * 8 + sc.hit.capacity());
+    scan_bytes += bytes_of(s.scans[i]);
     buffer_bytes += static_cast<double>(s.shared[i].capacity() * sizeof(TileUpdate) +
                                         s.changes[i].capacity() * sizeof(CellChange) +
                                         s.neighbours[i].capacity() * sizeof(int));
