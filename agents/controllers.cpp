@@ -88,9 +88,18 @@ Eigen::Vector2d frontier_force(const ControlInput& in, const ForceParams& p) {
     add_pulls(x, y, in.frontiers->x.data(), in.frontiers->y.data(), in.frontiers->x.size(), q,
               p.radius_m, f);
   } else {
-    // (gathering the cells into batches for add_pulls was measured slower
-    // here: the walk, not the arithmetic, bounds a robot's own map)
-    in.map->for_each_frontier([&](double cx, double cy) { add_inverse_square(x, y, cx, cy, q, p.radius_m, f); });
+    // the cells in batches, in the walk's order: the same sum
+    double cx[kPullBatch], cy[kPullBatch];
+    std::size_t m = 0;
+    in.map->for_each_frontier([&](double px, double py) {
+      cx[m] = px;
+      cy[m] = py;
+      if (++m == kPullBatch) {
+        add_pulls(x, y, cx, cy, m, q, p.radius_m, f);
+        m = 0;
+      }
+    });
+    add_pulls(x, y, cx, cy, m, q, p.radius_m, f);
   }
   return f;
 }

@@ -156,14 +156,24 @@ class LocalMap {
     const double res = geometry_.resolution_m, side = Tile::kSize * res, far2 = far_m * far_m;
     constexpr int kAhead = 4;  // tiles whose headers are fetched ahead
     int slots[kBlockTiles];
-    for (int b : block_list_) {
+    const int blocks = static_cast<int>(block_list_.size());
+    for (int bi = 0; bi < blocks; ++bi) {
+      const int b = block_list_[bi];
       const Block& blk = *blocks_[b];
+      // the frontier masks of the blocks two on: each robot's blocks are its
+      // own, and the caches have let go of them since its last step
+      if (bi + 2 < blocks) __builtin_prefetch(blocks_[block_list_[bi + 2]]->frontier_mask);
       // the block's frontier tiles in order; each tile's header is fetched a
       // few tiles ahead (the tiles lie far apart in memory, and reading one
       // would otherwise wait for it)
       int n = 0;
       for (int w = 0; w < kBlockTiles / 64; ++w) {
         for (std::uint64_t m = blk.frontier_mask[w]; m != 0; m &= m - 1) slots[n++] = w * 64 + std::countr_zero(m);
+      }
+      for (int i = 0, line = -1; i < n; ++i) {  // the lines of the tiles' pointers
+        if (slots[i] >> 3 == line) continue;
+        line = slots[i] >> 3;
+        __builtin_prefetch(&blk.tiles[slots[i]]);
       }
       for (int i = 0; i < std::min(n, kAhead); ++i) __builtin_prefetch(blk.tiles[slots[i]].get());
       const int bx = (b % blocks_x_) << kBlockShift, by = (b / blocks_x_) << kBlockShift;

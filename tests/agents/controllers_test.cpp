@@ -137,7 +137,7 @@ TEST_CASE("far frontier tiles pull as their centroid; near ones and the default 
   CHECK(got.y() == Approx(want.y()).epsilon(1e-12));
 }
 
-TEST_CASE("the frontier force from a map's listed centres equals walking its tiles, bit for bit",
+TEST_CASE("the frontier force, listed or walked, equals adding each cell's pull in turn, bit for bit",
           "[controllers]") {
   const GridGeometry g{300, 200, 0.02};
   LocalMap map(g);
@@ -158,10 +158,18 @@ TEST_CASE("the frontier force from a map's listed centres equals walking its til
     ControlInput listed = walked;
     listed.frontiers = &centres;
     const Eigen::Vector2d a = frontier_force(walked, p), b = frontier_force(listed, p);
-    CHECK(a.x() == b.x());
-    CHECK(a.y() == b.y());
-    CHECK(std::signbit(a.x()) == std::signbit(b.x()));
-    CHECK(std::signbit(a.y()) == std::signbit(b.y()));
+    // both batch their terms (built for the machine); the reference adds
+    // each cell's term as the walk meets it, in scalar code
+    Eigen::Vector2d want = Eigen::Vector2d::Zero();
+    map.for_each_frontier([&](double cx, double cy) {
+      add_inverse_square(pose.x, pose.y, cx, cy, -p.q_frontier, p.radius_m, want);
+    });
+    for (const Eigen::Vector2d& got : {a, b}) {
+      CHECK(got.x() == want.x());
+      CHECK(got.y() == want.y());
+      CHECK(std::signbit(got.x()) == std::signbit(want.x()));
+      CHECK(std::signbit(got.y()) == std::signbit(want.y()));
+    }
     CHECK(a.norm() > 0.0);
   }
 }
