@@ -277,6 +277,17 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
   ++version_;
   Writer w(*this, changes);
   const int beams = static_cast<int>(scan.hit.size());
+  // the tiles the beams pass, looked up and their rows fetched first, so
+  // those lookups overlap instead of waiting one after another
+  const int cells = static_cast<int>(scan.cells.size());
+  for (int c = 0; c < cells; c += 16) {
+    const ScanCell cell = scan.cells[c];
+    if (cell.outside()) continue;
+    const int ix = cell.ix, iy = cell.iy;
+    if (complete(ix >> Tile::kShift, iy >> Tile::kShift)) continue;
+    const std::uint64_t* r = peek_rows(ix >> Tile::kShift, iy >> Tile::kShift);
+    if (r != nullptr) __builtin_prefetch(r + (iy & (Tile::kSize - 1)));
+  }
   for (int k = 0; k < beams; ++k) {
     const int first = scan.begin_of(k);
     const int last = scan.end[k] - 1;
@@ -286,14 +297,6 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
     // tile's cells. A tile not yet made reads as all-UNKNOWN rows; the tile
     // is told by one compare of its key
     static constexpr std::array<std::uint64_t, Tile::kSize> kNoTile{};
-    // the tiles further along the beam, looked up and their rows fetched
-    // now, so those lookups overlap instead of waiting one after another
-    for (int c = first + 16; c < last; c += 16) {
-      const int ix = scan.cells[c].ix, iy = scan.cells[c].iy;
-      if (complete(ix >> Tile::kShift, iy >> Tile::kShift)) continue;
-      const std::uint64_t* r = peek_rows(ix >> Tile::kShift, iy >> Tile::kShift);
-      if (r != nullptr) __builtin_prefetch(r + (iy & (Tile::kSize - 1)));
-    }
     std::uint32_t focus = ~std::uint32_t{0};
     const std::uint64_t* rows = kNoTile.data();
     for (int c = first; c < last; ++c) {
