@@ -10,6 +10,7 @@
 #include <emmintrin.h>
 #endif
 
+
 namespace swarmex {
 
 // three plain loops over the rows, which the compiler vectorises; built
@@ -271,6 +272,18 @@ int skip_tile(const ScanCell* cells, int c, int last) {
   return c;
 }
 
+// The first of cells[c, last) that lies outside the tile with key `key`
+// (whose rows are `rows`) or is not FREE there: integrate's run of cells
+// with nothing to do. (Four cells at a time with AVX2, their rows gathered,
+// was measured slower: map phase 0.84 against 0.73 s, 100 robots.)
+int free_run(const ScanCell* cells, int c, int last, const std::uint64_t* rows, std::uint32_t key) {
+  for (; c < last && tile_key(cells[c]) == key; ++c) {
+    const ScanCell cell = cells[c];
+    if (((rows[cell.iy & (Tile::kSize - 1)] >> (2 * (cell.ix & (Tile::kSize - 1)))) & 3u) != kFree) break;
+  }
+  return c;
+}
+
 }  // namespace
 
 void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
@@ -297,23 +310,21 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
     // tile's cells. A tile not yet made reads as all-UNKNOWN rows; the tile
     // is told by one compare of its key
     static constexpr std::array<std::uint64_t, Tile::kSize> kNoTile{};
-    std::uint32_t focus = ~std::uint32_t{0};
-    const std::uint64_t* rows = kNoTile.data();
-    for (int c = first; c < last; ++c) {
-      const int ix = scan.cells[c].ix, iy = scan.cells[c].iy;
-      const std::uint32_t key = tile_key(scan.cells[c]);
-      if (key != focus) {
-        focus = key;
-        if (complete(ix >> Tile::kShift, iy >> Tile::kShift)) {
-          c = skip_tile(scan.cells.data(), c, last) - 1;
-          continue;
-        }
-        const std::uint64_t* r = peek_rows(ix >> Tile::kShift, iy >> Tile::kShift);
-        rows = r == nullptr ? kNoTile.data() : r;
+    const ScanCell* cell = scan.cells.data();
+    for (int c = first; c < last;) {
+      const int tx = cell[c].ix >> Tile::kShift, ty = cell[c].iy >> Tile::kShift;
+      if (complete(tx, ty)) {
+        c = skip_tile(cell, c, last);
+        continue;
       }
-      if (((rows[iy & (Tile::kSize - 1)] >> (2 * (ix & (Tile::kSize - 1)))) & 3u) == kFree) continue;
-      w.set(ix, iy, kFree);
-      focus = ~std::uint32_t{0};  // the write may have made or copied the tile
+      const std::uint64_t* r = peek_rows(tx, ty);
+      const std::uint32_t key = tile_key(cell[c]);
+      c = free_run(cell, c, last, r == nullptr ? kNoTile.data() : r, key);
+      if (c == last || tile_key(cell[c]) != key) continue;  // the run ends at the next tile
+      // a cell to free; the write may make or copy the tile, so the next
+      // cell looks its tile up again
+      w.set(cell[c].ix, cell[c].iy, kFree);
+      ++c;
     }
     const ScanCell end_cell = scan.cells[last];
     if (end_cell.outside()) continue;  // the edge of the world
