@@ -79,6 +79,7 @@ LocalMap::LocalMap(const LocalMap& other)
       change_log_(other.change_log_),
       log_base_(other.log_base_),
       change_log_keep_(other.change_log_keep_),
+      fetch_ahead_(other.fetch_ahead_),
       drop_log_(other.drop_log_),
       drop_log_compacted_(other.drop_log_compacted_) {
   for (int b : block_list_) blocks_[b] = std::make_unique<Block>(*other.blocks_[b]);
@@ -292,7 +293,7 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
   const int beams = static_cast<int>(scan.hit.size());
   // the tiles the beams pass, looked up and their rows fetched first, so
   // those lookups overlap instead of waiting one after another
-  const int cells = static_cast<int>(scan.cells.size());
+  const int cells = fetch_ahead_ ? static_cast<int>(scan.cells.size()) : 0;
   for (int c = 0; c < cells; c += 16) {
     const ScanCell cell = scan.cells[c];
     if (cell.outside()) continue;

@@ -220,6 +220,12 @@ class LocalMap {
     free_cells_ = free_cells.data();
   }
 
+  /// Whether integrate() first fetches the rows of every tile the scan
+  /// passes (on by default): that pays for a robot's own map, which the
+  /// caches let go of between its steps, not for the global map, which
+  /// every scan reads and whose serial step waits on the extra pass.
+  void fetch_rows_ahead(bool on) { fetch_ahead_ = on; }
+
   // --- change tracking for delta sharing ---
   /// Incremented by every integrate(), apply(), install() and join(); tiles
   /// remember the value of their last change.
@@ -362,6 +368,7 @@ class LocalMap {
   std::vector<LogEntry> change_log_;
   std::uint64_t log_base_ = 0;  // the position of change_log_[0] among every change logged
   std::size_t change_log_keep_ = kChangeLogKeep;
+  bool fetch_ahead_ = true;
   std::vector<TileStamp> drop_log_;  // ascending version
   std::size_t drop_log_compacted_ = 0;
 };
