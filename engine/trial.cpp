@@ -62,7 +62,8 @@ struct State {
   std::vector<std::uint8_t> stalled;  // (robots) this tick's move did not happen
   std::vector<std::uint8_t> was_stalled;
   std::vector<std::int64_t> next_control;  // (robots) tick of the next control step
-  std::vector<Scan> scans;            // (robots) the latest scan's readings (no cells)
+  std::vector<double> range_m;        // (robots x beams) the latest scan's readings
+  std::vector<std::uint8_t> hit;      // (robots x beams) BeamHit
   std::vector<Scan> slot_scans;       // (due robots) with the global map, the scans of a step
   std::vector<std::int64_t> scan_cells;  // (robots) how many cells the latest scan entered
   std::vector<std::vector<TileUpdate>> shared;   // (robots) share-phase joins
@@ -187,8 +188,8 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   s.stalled.assign(n, 0);
   s.was_stalled.assign(n, 0);
   s.next_control.assign(n, 0);
-  s.scans.resize(n);
-  for (Scan& sc : s.scans) sc.reset(s.beams);
+  s.range_m.assign(static_cast<std::size_t>(n) * s.beams, 0.0);
+  s.hit.assign(static_cast<std::size_t>(n) * s.beams, kHitNone);
   s.scan_cells.assign(n, 0);
   s.shared.resize(n);
   s.changes.resize(n);
@@ -319,8 +320,9 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       s.neighbour_r[i] = sensors::body_reach_m(world.sensor, bodies);  // the sensor's query
       s.scan_cells[i] = static_cast<std::int64_t>(out.cells.size());
       // the readings stay for control
-      s.scans[i].range_m.assign(out.range_m.begin(), out.range_m.end());
-      s.scans[i].hit.assign(out.hit.begin(), out.hit.end());
+      const std::size_t at = static_cast<std::size_t>(i) * s.beams;
+      std::copy(out.range_m.begin(), out.range_m.end(), s.range_m.begin() + at);
+      std::copy(out.hit.begin(), out.hit.end(), s.hit.begin() + at);
     };
     auto integrate = [&](int d) {
       const int i = s.due[d];
@@ -356,8 +358,8 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       agents::ControlInput in;
       in.pose = {s.x[i], s.y[i], s.theta[i]};
       in.fan = &world.sensor.fan;
-      in.range_m = s.scans[i].range_m.data();
-      in.hit = s.scans[i].hit.data();
+      in.range_m = &s.range_m[static_cast<std::size_t>(i) * s.beams];
+      in.hit = &s.hit[static_cast<std::size_t>(i) * s.beams];
       in.map = &s.map_of(i);
       if (list_frontiers) in.frontiers = &global_frontiers;
       in.neighbour_x = bx;
@@ -554,8 +556,8 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
                                sc.range_m.capacity() * 8 + sc.hit.capacity());
   };
   for (const Scan& sc : s.slot_scans) scan_bytes += bytes_of(sc);  // (a thread's scratch not counted)
+  scan_bytes += static_cast<double>(s.range_m.capacity() * sizeof(double) + s.hit.capacity());
   for (int i = 0; i < n; ++i) {
-    scan_bytes += bytes_of(s.scans[i]);
     buffer_bytes += static_cast<double>(s.shared[i].capacity() * sizeof(TileUpdate) +
                                         s.changes[i].capacity() * sizeof(CellChange) +
                                         s.neighbours[i].capacity() * sizeof(int));
