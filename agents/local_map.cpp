@@ -10,7 +10,6 @@
 #include <emmintrin.h>
 #endif
 
-
 namespace swarmex {
 
 // three plain loops over the rows, which the compiler vectorises; built

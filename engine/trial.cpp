@@ -65,7 +65,6 @@ struct State {
   std::vector<double> range_m;        // (robots x beams) the latest scan's readings
   std::vector<std::uint8_t> hit;      // (robots x beams) BeamHit
   std::vector<Scan> slot_scans;       // (due robots) with the global map, the scans of a step
-  std::vector<std::int64_t> scan_cells;  // (robots) how many cells the latest scan entered
   std::vector<std::vector<TileUpdate>> shared;   // (robots) share-phase joins
   std::vector<std::vector<CellChange>> changes;  // (robots) this tick's changes to its map
   std::vector<std::vector<int>> neighbours;      // (robots) the last neighbour query's ids
@@ -190,7 +189,6 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   s.next_control.assign(n, 0);
   s.range_m.assign(static_cast<std::size_t>(n) * s.beams, 0.0);
   s.hit.assign(static_cast<std::size_t>(n) * s.beams, kHitNone);
-  s.scan_cells.assign(n, 0);
   s.shared.resize(n);
   s.changes.resize(n);
   s.neighbours.resize(n);
@@ -310,6 +308,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     // little later, from one buffer a due slot, reused every step
     if (sharing == SharingMode::global && s.slot_scans.size() < s.due.size()) s.slot_scans.resize(s.due.size());
     auto scan_of = [&](int d) -> Scan& { return sharing == SharingMode::global ? s.slot_scans[d] : t_scan_; };
+    std::atomic<std::int64_t> cells_traversed{0};
     auto sense = [&](int d) {
       const int i = s.due[d];
       const RandomStream noise(seed, i, Purpose::range_noise);
@@ -318,7 +317,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       sensors::scan(world.sensor, world.grid, bodies, i, {s.x[i], s.y[i], s.theta[i]}, noise,
                     drop, static_cast<std::uint64_t>(k), out, s.neighbours[i]);
       s.neighbour_r[i] = sensors::body_reach_m(world.sensor, bodies);  // the sensor's query
-      s.scan_cells[i] = static_cast<std::int64_t>(out.cells.size());
+      cells_traversed.fetch_add(static_cast<std::int64_t>(out.cells.size()), std::memory_order_relaxed);
       // the readings stay for control
       const std::size_t at = static_cast<std::size_t>(i) * s.beams;
       std::copy(out.range_m.begin(), out.range_m.end(), s.range_m.begin() + at);
@@ -387,13 +386,12 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     // robots where no other map's changes can come later (not with the
     // global map: its changes are spread over every robot's list, and a
     // map's changes must come in their order)
-    std::atomic<std::int64_t> newly_covered{0}, cells_traversed{0};
+    std::atomic<std::int64_t> newly_covered{0};
     auto observe = [&](int d) {
       const int i = s.due[d];
       std::int64_t delta = 0;
       for (const CellChange& c : s.changes[i]) delta += coverage_count.update(c);
       newly_covered.fetch_add(delta, std::memory_order_relaxed);
-      cells_traversed.fetch_add(s.scan_cells[i], std::memory_order_relaxed);
       if (s.changes[i].capacity() > kBufferKeep) std::vector<CellChange>().swap(s.changes[i]);
     };
 
