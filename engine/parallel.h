@@ -13,6 +13,10 @@
 #include <thread>
 #include <vector>
 
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
 namespace swarmex {
 
 /// Runs f(i) for i in [0, n): in parallel chunks of at least `grain`, or
@@ -27,6 +31,16 @@ void for_each_index(int n, int grain, F&& f) {
     for (int i = r.begin(); i != r.end(); ++i) f(i);
   });
 }
+
+/// Tells the core that this thread is spinning.
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_pause();
+#endif
+}
+
+/// Waits for a result spun before the thread gives its core up.
+inline constexpr int kSpinsBeforeYield = 4096;  // (a pause is tens of cycles)
 
 /// Runs produce(i) for every i in [0, n) on all threads and consume(i) on the
 /// calling thread in index order, each as soon as produce(i) has finished
@@ -48,8 +62,16 @@ void produce_consume_in_order(int n, P&& produce, C&& consume) {
   const int others = std::min(n, tbb::this_task_arena::max_concurrency()) - 1;
   for (int h = 0; h < others; ++h) helpers.run([&] { while (take_one()) {} });
   for (int i = 0; i < n; ++i) {
-    while (!ready[static_cast<std::size_t>(i)].load(std::memory_order_acquire)) {
-      if (!take_one()) std::this_thread::yield();  // i is being produced elsewhere
+    // i is being produced elsewhere: a scan takes microseconds, and giving
+    // the core up (a system call, slow in a virtual machine) would often
+    // make the wait longer than the scan; spin a while first
+    for (int spins = 0; !ready[static_cast<std::size_t>(i)].load(std::memory_order_acquire);) {
+      if (take_one()) continue;
+      if (++spins < kSpinsBeforeYield) {
+        cpu_relax();
+      } else {
+        std::this_thread::yield();
+      }
     }
     consume(i);
   }
