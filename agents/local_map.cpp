@@ -76,6 +76,8 @@ LocalMap::LocalMap(const LocalMap& other)
       block_list_(other.block_list_),
       version_(other.version_),
       change_log_(other.change_log_),
+      log_mark_(other.log_mark_),
+      records_(other.records_),
       log_base_(other.log_base_),
       change_log_keep_(other.change_log_keep_),
       fetch_ahead_(other.fetch_ahead_),
@@ -127,8 +129,26 @@ void LocalMap::log_change(int b, int slot) {
   const bool new_version = change_log_.empty() || change_log_.back().version != version_;
   if (new_version && change_log_.size() > 2 * change_log_keep_) trim_change_log();
   // the tile's earlier entry no longer tells what it holds
-  if (blk.log_at[slot] != 0) change_log_[blk.log_at[slot] - 1].content = nullptr;
+  if (const std::uint32_t at = blk.log_at[slot]; at != 0) {
+    change_log_[at - 1].content = nullptr;
+    // and its install record no longer holds it
+    // (the mark read only where a record may hold the entry: it is another
+    // line to fetch)
+    const std::uint64_t pos = log_base_ + at - 1;
+    if (const std::uint32_t mark = records_.empty() || pos < records_.front().log_begin ? 0 : log_mark_[at - 1];
+        mark != 0) {
+      for (auto r = records_.rbegin(); r != records_.rend(); ++r) {
+        if (pos < r->log_begin || pos >= r->log_end) continue;
+        std::uint64_t& word = r->bits[(mark - 1) >> 6];
+        const std::uint64_t bit = std::uint64_t{1} << ((mark - 1) & 63);
+        r->live -= (word & bit) != 0;
+        word &= ~bit;
+        break;
+      }
+    }
+  }
   change_log_.push_back({version_, make_key(b, slot), t});
+  log_mark_.push_back(install_mark_);
   blk.log_at[slot] = static_cast<std::uint32_t>(change_log_.size());
 }
 
@@ -146,7 +166,9 @@ void LocalMap::trim_change_log() {
     if (e->content != nullptr) at(*e) = 0;
   }
   log_base_ += static_cast<std::uint64_t>(cut - change_log_.begin());
+  log_mark_.erase(log_mark_.begin(), log_mark_.begin() + (cut - change_log_.begin()));
   change_log_.erase(change_log_.begin(), cut);
+  while (!records_.empty() && records_.front().log_begin < log_base_) records_.pop_front();
   for (std::size_t k = 0; k < change_log_.size(); ++k) {
     if (change_log_[k].content != nullptr) at(change_log_[k]) = static_cast<std::uint32_t>(k + 1);
   }
@@ -348,8 +370,17 @@ void LocalMap::apply(const CellUpdate* updates, std::size_t count,
 }
 
 void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellChange>* changes,
-                       std::vector<const Tile*>* replaced) {
+                       std::vector<const Tile*>* replaced, std::uint32_t round) {
   ++version_;
+  const bool record = round != 0 && change_log_keep_ != kNoChangeLog;
+  InstallRecord rec;
+  if (record && records_.size() == kKeepRecords) {  // the oldest goes, and lends its words
+    rec.bits = std::move(records_.front().bits);
+    rec.bits.clear();
+    records_.pop_front();
+  }
+  rec.round = round;
+  bool whole = true;  // every entry of the install is in the record
   for (std::size_t k = 0; k < count; ++k) {
     if (k + 2 < count) {  // the slot two updates on: its lines of the block, fetched now
       const int t = updates[k + 2].tile;
@@ -386,7 +417,21 @@ void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellC
       replaced->push_back(next.get());  // (then released: a failed push drops it as usual)
       static_cast<void>(next.release());
     }
+    install_mark_ = record ? u.mark : 0;
     note_tile(b, s);
+    install_mark_ = 0;
+    whole = whole && (u.mark != 0 || !record);
+    if (record && u.mark != 0) {
+      if (rec.live == 0) rec.log_begin = log_base_ + change_log_.size() - 1;  // (after any trim)
+      const std::size_t w = (u.mark - 1) >> 6;
+      if (rec.bits.size() <= w) rec.bits.resize(w + 1, 0);
+      rec.bits[w] |= std::uint64_t{1} << ((u.mark - 1) & 63);
+      ++rec.live;
+      rec.log_end = log_base_ + change_log_.size();
+    }
+  }
+  if (rec.live > 0 && whole) {
+    records_.push_back(std::move(rec));
   }
 }
 
@@ -405,7 +450,9 @@ double LocalMap::memory_bytes() const {
   double bytes = static_cast<double>(blocks_.capacity() * sizeof(blocks_[0]) +
                                      block_list_.capacity() * sizeof(int) +
                                      block_list_.size() * sizeof(Block) +
-                                     change_log_.capacity() * sizeof(LogEntry) + drop_log_.capacity() * sizeof(TileStamp));
+                                     change_log_.capacity() * sizeof(LogEntry) +
+                                     log_mark_.capacity() * sizeof(std::uint32_t) + drop_log_.capacity() * sizeof(TileStamp));
+  for (const InstallRecord& r : records_) bytes += static_cast<double>(sizeof r + r.bits.capacity() * sizeof(std::uint64_t));
   for_each_tile([&](int, const Tile& t) {
     bytes += static_cast<double>(sizeof(Tile)) / std::max(1, t.refs.load(std::memory_order_relaxed));
   });

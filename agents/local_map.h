@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cstdint>
+#include <deque>
 #include <limits>
 #include <memory>
 #include <span>
@@ -47,14 +48,18 @@ struct TileUpdate {
   std::int32_t tile;
   TileRef ref;
   const Tile* lent = nullptr;
+  std::uint32_t mark = 0;  // 1 + the content's number in its sharing round, or 0 (LocalMap::InstallRecord)
 
-  TileUpdate(std::int32_t t, TileRef r, const Tile* l = nullptr) : tile(t), ref(std::move(r)), lent(l) {}
+  TileUpdate(std::int32_t t, TileRef r, const Tile* l = nullptr, std::uint32_t m = 0)
+      : tile(t), ref(std::move(r)), lent(l), mark(m) {}
   // moved, never copied: a lent reference is adopted once
-  TileUpdate(TileUpdate&& o) noexcept : tile(o.tile), ref(std::move(o.ref)), lent(std::exchange(o.lent, nullptr)) {}
+  TileUpdate(TileUpdate&& o) noexcept
+      : tile(o.tile), ref(std::move(o.ref)), lent(std::exchange(o.lent, nullptr)), mark(o.mark) {}
   TileUpdate& operator=(TileUpdate&& o) noexcept {
     tile = o.tile;
     ref = std::move(o.ref);
     lent = std::exchange(o.lent, nullptr);
+    mark = o.mark;
     return *this;
   }
 };
@@ -105,8 +110,10 @@ class LocalMap {
   /// the swarm's coverage (every cell it makes known was known already in
   /// the map it came from). With `replaced`, the references to the tiles
   /// replaced go there, released, for the caller to drop (drop_references).
+  /// In a sharing round (not 0), the updates' marks become the install's
+  /// record (InstallRecord).
   void install(TileUpdate* updates, std::size_t count, std::vector<CellChange>* changes,
-               std::vector<const Tile*>* replaced = nullptr);
+               std::vector<const Tile*>* replaced = nullptr, std::uint32_t round = 0);
 
   /// Joins all of `other` into this map (install's rules for `changes`).
   void join(const LocalMap& other, std::vector<CellChange>* changes);
@@ -258,6 +265,50 @@ class LocalMap {
       }
     }
   }
+  /// An install of a sharing round, as a bitset over the numbers that the
+  /// round gave the tiles it handed out (comms::RangeSharing): bit i is set
+  /// while this map still holds, from this install, the tile numbered i.
+  /// Its log entries lie at [log_begin, log_end). A reader of this map's
+  /// changes may take the bitset instead of reading those entries: many
+  /// maps install the same few tiles in a round, and the bitsets of all of
+  /// them are read in a few words.
+  struct InstallRecord {
+    std::uint32_t round = 0;
+    std::uint64_t log_begin = 0;
+    std::uint64_t log_end = 0;
+    std::int64_t live = 0;  // bits set
+    std::vector<std::uint64_t> bits;
+  };
+  /// Records kept: those of the last installs.
+  static constexpr std::size_t kKeepRecords = 8;
+  [[nodiscard]] std::size_t install_records() const { return records_.size(); }
+  /// As for_each_tile_changed_since(from), from the log (logged_since(from)
+  /// >= 0), except that the entries of each install record after `from`
+  /// that take(record) accepts are not read. Returns the number of entries
+  /// that tell what their tile holds now, those of the records taken too.
+  template <class F, class Take>
+  std::int64_t for_each_tile_changed_since(LogCursor from, F&& f, Take&& take) const {
+    assert(logged_since(from) >= 0);
+    std::int64_t live = 0;
+    auto walk = [&](std::uint64_t begin, std::uint64_t end) {
+      for (std::size_t k = begin - log_base_; k < end - log_base_; ++k) {
+        const LogEntry& e = change_log_[k];
+        if (e.content != nullptr) {
+          ++live;
+          f(e.content, e.key);
+        }
+      }
+    };
+    std::uint64_t at = from.at;
+    for (const InstallRecord& r : records_) {
+      if (r.log_begin < at || !take(r)) continue;
+      walk(at, r.log_begin);
+      live += r.live;
+      at = r.log_end;
+    }
+    walk(at, log_base_ + change_log_.size());
+    return live;
+  }
   /// A tile's key: its block and slot, as block << 8 | slot. Every map of one
   /// geometry keys its tiles alike, and a key finds its tile without the
   /// division a tile index takes.
@@ -366,6 +417,9 @@ class LocalMap {
   // recent tile changes, ascending version (whole versions), each tile's
   // latest with the tile it holds
   std::vector<LogEntry> change_log_;
+  std::vector<std::uint32_t> log_mark_;  // (change_log_) 1 + the number of an install's tile, else 0
+  std::uint32_t install_mark_ = 0;       // (install) the update's, while it is logged
+  std::deque<InstallRecord> records_;    // the last installs', oldest first
   std::uint64_t log_base_ = 0;  // the position of change_log_[0] among every change logged
   std::size_t change_log_keep_ = kChangeLogKeep;
   bool fetch_ahead_ = true;

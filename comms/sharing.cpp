@@ -1,6 +1,7 @@
 #include "comms/sharing.h"
 
 #include <algorithm>
+#include <bit>
 #include <cassert>
 #include <cstdint>
 #include <cstring>
@@ -16,6 +17,9 @@ thread_local std::vector<int> RangeSharing::dropped_;
 thread_local std::vector<std::int32_t> RangeSharing::group_of_;
 thread_local std::vector<RangeSharing::Group> RangeSharing::groups_;
 thread_local std::vector<std::pair<const Tile*, int>> RangeSharing::count_table_;
+thread_local std::vector<std::uint64_t> RangeSharing::taken_[RangeSharing::kRounds];
+thread_local std::vector<RangeSharing::Numbered> RangeSharing::t_numbered_;
+std::atomic<std::uint64_t> RangeSharing::round_ids_{0};
 
 namespace {
 // a slot of a power-of-two open-addressing table
@@ -42,6 +46,19 @@ std::uint64_t address_key(const Tile* t) { return reinterpret_cast<std::uintptr_
 void RangeSharing::begin_round() {
   assert(phase_ == Phase::idle);
   pool_.begin_round();
+  const std::size_t last = tables_[round_no_ % kRounds].tiles.size();
+  if (numbering_) {
+    numbering_ = handed_.load(std::memory_order_relaxed) >= kMinRepeats * std::max<std::size_t>(1, last);
+    rounds_unnumbered_ = 0;
+  } else {
+    numbering_ = ++rounds_unnumbered_ % kSampleRounds == 0;
+  }
+  handed_.store(0, std::memory_order_relaxed);
+  ++round_no_;
+  round_id_ = round_ids_.fetch_add(1, std::memory_order_relaxed) + 1;
+  RoundTable& table = tables_[round_no_ % kRounds];
+  table.round = round_no_;
+  table.tiles.clear();
   phase_ = Phase::collecting;
 }
 
@@ -53,13 +70,46 @@ void RangeSharing::end_collect() {
 
 void RangeSharing::install(LocalMap& map, std::vector<TileUpdate>& updates, std::vector<CellChange>* changes) {
   assert(phase_ == Phase::installing);
-  map.install(updates.data(), updates.size(), changes, &replaced_.local());
+  map.install(updates.data(), updates.size(), changes, &replaced_.local(), numbering_ ? round_no_ : 0);
 }
 
 void RangeSharing::end_round() {
   assert(phase_ == Phase::installing);
   count_all(replaced_, -1);
   phase_ = Phase::idle;
+}
+
+std::uint32_t RangeSharing::mark_of(std::int32_t key, const Tile* t) {
+  if (t_numbered_.empty()) t_numbered_.resize(kNumberCache);
+  Numbered& cached = t_numbered_[slot_hash(address_key(t), kNumberCache)];
+  if (cached.round == round_id_ && cached.tile == t) return cached.number + 1;
+  std::uint32_t number;
+  {
+    std::lock_guard<std::mutex> guard(number_lock_);
+    if (numbered_round_ != round_id_) {
+      numbered_round_ = round_id_;
+      numbered_used_ = 0;
+    }
+    auto past = [this](const Numbered& e) { return e.round != round_id_; };
+    auto none = [](const Numbered&) { return false; };
+    if (2 * (numbered_used_ + 1) > numbered_.size()) {  // grow, keeping this round's entries
+      std::vector<Numbered> old(std::max<std::size_t>(1024, 2 * numbered_.size()));
+      old.swap(numbered_);
+      for (const Numbered& e : old) {
+        if (!past(e)) probe(numbered_, address_key(e.tile), past, none) = e;
+      }
+    }
+    Numbered& e = probe(numbered_, address_key(t), past, [t](const Numbered& e) { return e.tile == t; });
+    if (past(e)) {
+      auto& tiles = tables_[round_no_ % kRounds].tiles;
+      e = {t, round_id_, static_cast<std::uint32_t>(tiles.size())};
+      tiles.emplace_back(key, t);
+      ++numbered_used_;
+    }
+    number = e.number;
+  }
+  cached = {t, round_id_, number};
+  return number + 1;
 }
 
 void RangeSharing::count_all(tbb::enumerable_thread_specific<std::vector<const Tile*>>& lists, int sign) {
@@ -131,6 +181,21 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
   std::vector<int>& dropped = dropped_;
   const LocalMap& mine = maps[self];
   offers.clear();
+  const bool in_round = phase_ == Phase::collecting;
+  // the tables of the rounds whose install records a receiver may take:
+  // those before this one, still kept
+  auto usable = [&](std::uint32_t round) {
+    return in_round && round != round_no_ && round_no_ - round < kRounds && tables_[round % kRounds].round == round;
+  };
+  for (std::uint32_t k = 0; k < kRounds; ++k) {
+    taken_[k].assign(usable(tables_[k].round) ? (tables_[k].tiles.size() + 63) / 64 : 0, 0);
+  }
+  auto take = [&](const LocalMap::InstallRecord& r) {
+    if (!usable(r.round)) return false;
+    std::vector<std::uint64_t>& bits = taken_[r.round % kRounds];
+    for (std::size_t w = 0; w < r.bits.size(); ++w) bits[w] |= r.bits[w];
+    return true;
+  };
   for (int n = 0; n < count; ++n) {
     const int j = neighbours[n];
     auto it = std::lower_bound(seen.begin(), seen.end(), j,
@@ -147,11 +212,13 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     if (const std::ptrdiff_t logged = theirs.logged_since(it->sender_at); logged >= 0) {
       std::size_t kept = offers.size();
       offers.resize(kept + static_cast<std::size_t>(logged));
-      theirs.for_each_tile_changed_since(it->sender_at, [&](const Tile* c, int key) {
-        offers[kept] = {key, c};
-        ++sent;
-        kept += static_cast<std::size_t>(mine.tile_by_key(key) != c);
-      });
+      sent += theirs.for_each_tile_changed_since(
+          it->sender_at,
+          [&](const Tile* c, int key) {
+            offers[kept] = {key, c};
+            kept += static_cast<std::size_t>(mine.tile_by_key(key) != c);
+          },
+          take);
       offers.resize(kept);
     } else {  // (the blocks' walk, whose count is not known ahead, appends)
       theirs.for_each_tile_changed_since(it->sender_at, [&](const Tile* c, int key) {
@@ -173,6 +240,16 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     stats.bytes += kHeaderBytes + sent * kTileBytes;
     it->sender_at = theirs.cursor();
     it->receiver_version = mine.version();  // (the install that follows lowers no cell)
+  }
+  // the tiles of the install records taken, each once
+  for (std::uint32_t k = 0; k < kRounds; ++k) {
+    const std::vector<std::uint64_t>& bits = taken_[k];
+    for (std::size_t w = 0; w < bits.size(); ++w) {
+      for (std::uint64_t m = bits[w]; m != 0; m &= m - 1) {
+        const auto& [key, c] = tables_[k].tiles[64 * w + static_cast<std::size_t>(std::countr_zero(m))];
+        if (mine.tile_by_key(key) != c) offers.push_back({key, c});
+      }
+    }
   }
   // each tile joined once over the distinct contents offered for it (the
   // join's result does not depend on their order). Many senders offer the
@@ -211,7 +288,8 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     Group& g = groups_[static_cast<std::size_t>(at)];
     join_tile(g.best, g.made, o.content);
   }
-  const bool in_round = phase_ == Phase::collecting;
+  const bool numbered = in_round && numbering_;
+  std::uint64_t handed = 0;
   for (Group& g : groups_) {
     if (g.best == g.had) continue;
     // a tile made here is pooled (it is finished, so others may share it
@@ -220,11 +298,14 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     const Tile* pooled = in_round && g.best == g.made.get() ? pool_.intern(g.key, g.best) : g.best;
     if (in_round && pooled != g.made.get()) {  // lent: counted at end_collect
       lent_.local().push_back(pooled);
-      out.push_back({mine.index_of(g.key), TileRef(), pooled});
+      out.push_back({mine.index_of(g.key), TileRef(), pooled, numbered ? mark_of(g.key, pooled) : 0});
     } else {
-      out.push_back({mine.index_of(g.key), keep_joined(pooled, g.made)});
+      const std::uint32_t mark = numbered ? mark_of(g.key, pooled) : 0;
+      out.push_back({mine.index_of(g.key), keep_joined(pooled, g.made), nullptr, mark});
     }
+    handed += numbered;
   }
+  if (handed > 0) handed_.fetch_add(handed, std::memory_order_relaxed);
   groups_.clear();  // drops the tiles made and not kept
   if (offers.capacity() > (1u << 14)) std::vector<Offer>().swap(offers);
   if (seen_.capacity() > (1u << 15)) std::vector<const Tile*>().swap(seen_);

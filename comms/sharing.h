@@ -8,6 +8,7 @@
 // join. A joined tile that equals the sender's is shared, not copied
 // (agents/tile.h), and one the receiver already shares costs nothing.
 
+#include <atomic>
 #include <cstdint>
 #include <mutex>
 #include <utility>
@@ -128,6 +129,53 @@ class RangeSharing {
     std::uint64_t round_ = 0;  // (never wraps)
   };
   RoundPool pool_;
+
+  // The round's numbers for the tiles collects hand out, one a tile
+  // object, which each install keeps as a bitset
+  // (LocalMap::InstallRecord). A receiver then takes each
+  // neighbour's install of one of the last rounds as a few words, instead
+  // of reading its log entries: in a dense swarm the receivers of a round
+  // install thousands of tiles but only a few hundred tile objects. A
+  // round's table names its numbered tiles for kRounds rounds; a bit set
+  // in a record names a tile its map still holds, so the table's pointer
+  // is good while any bit for it is set.
+  static constexpr std::uint32_t kRounds = LocalMap::kKeepRecords;
+  struct RoundTable {
+    std::uint32_t round = 0;
+    std::vector<std::pair<std::int32_t, const Tile*>> tiles;  // (key, tile) by number
+  };
+  // the numbers given this round, by tile object (open addressing; an
+  // entry of a round past is free), and each thread's cache of them
+  struct Numbered {
+    const Tile* tile = nullptr;
+    std::uint64_t round = 0;  // (round_id_)
+    std::uint32_t number = 0;
+  };
+  std::mutex number_lock_;
+  std::vector<Numbered> numbered_;
+  std::size_t numbered_used_ = 0;
+  std::uint64_t numbered_round_ = 0;
+  // this round's id among the rounds of every RangeSharing in the process:
+  // the threads' caches outlive an instance, and tile addresses are reused
+  std::uint64_t round_id_ = 0;
+  static std::atomic<std::uint64_t> round_ids_;
+  static constexpr std::size_t kNumberCache = 4096;  // (direct-mapped)
+  static thread_local std::vector<Numbered> t_numbered_;
+  // 1 + the number of tile t (with key `key`) in this round
+  std::uint32_t mark_of(std::int32_t key, const Tile* t);
+  std::uint32_t round_no_ = 0;  // rounds begun (a trial has fewer than 2^32)
+  // Numbering pays where receivers install each tile object many times (a
+  // dense swarm), and costs where they do not: a round numbers its tiles
+  // if the last numbered round handed out at least kMinRepeats tiles a
+  // number, and otherwise one round in kSampleRounds still numbers, to
+  // see whether it pays again.
+  static constexpr std::uint64_t kMinRepeats = 8;
+  static constexpr std::uint32_t kSampleRounds = 16;
+  bool numbering_ = true;
+  std::uint32_t rounds_unnumbered_ = 0;
+  std::atomic<std::uint64_t> handed_{0};  // tiles handed out with a number, this round
+  RoundTable tables_[kRounds];  // round r's at r % kRounds
+  static thread_local std::vector<std::uint64_t> taken_[kRounds];  // a collect's bits, by table
   // what a round lends (collect) and replaces (install), per thread
   enum class Phase { idle, collecting, installing };
   Phase phase_ = Phase::idle;

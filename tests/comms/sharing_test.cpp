@@ -16,6 +16,39 @@ void check_reference_counts(const std::vector<LocalMap>& maps) {
   for (const LocalMap& m : maps) m.for_each_tile([&](int, const Tile& t) { ++holders[&t]; });
   for (const auto& [t, n] : holders) REQUIRE(t->refs.load() == n);
 }
+
+// a scan of beams of random cells near a random point, into `map` and its
+// dense copy by the model's rules (so WALLs can be freed again, as with
+// noise); returns how many WALLs it freed
+long scan_randomly(std::mt19937& rng, const GridGeometry& geo, LocalMap& map, std::vector<std::uint8_t>& dense) {
+  Scan scan;
+  scan.reset(6);
+  const int cx = rng() % geo.width, cy = rng() % geo.height;
+  for (int b = 0; b < 6; ++b) {
+    const int len = 1 + static_cast<int>(rng() % 6);
+    for (int k = 0; k < len; ++k) {
+      const int x = std::clamp(cx + static_cast<int>(rng() % 9) - 4, 0, geo.width - 1);
+      const int y = std::clamp(cy + static_cast<int>(rng() % 9) - 4, 0, geo.height - 1);
+      scan.cells.push_back({static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y)});
+    }
+    scan.hit[b] = rng() % 2 ? kHitWall : kHitNone;
+    scan.end[b] = static_cast<std::int32_t>(scan.cells.size());
+  }
+  map.integrate(scan, nullptr);
+  long drops = 0;
+  for (int b = 0; b < 6; ++b) {
+    const int first = scan.begin_of(b), last = scan.end[b] - 1;
+    for (int c = first; c < last; ++c) {
+      const std::int32_t cell = geo.index(scan.cells[c].ix, scan.cells[c].iy);
+      drops += dense[cell] == kWall;
+      dense[cell] = kFree;
+    }
+    std::uint8_t& e = dense[geo.index(scan.cells[last].ix, scan.cells[last].iy)];
+    if (scan.hit[b] == kHitWall) e = kWall;
+    else if (e == kUnknown) e = kFrontier;
+  }
+  return drops;
+}
 }  // namespace
 
 TEST_CASE("delta sharing equals the dense full-map join on random histories", "[sharing]") {
@@ -37,31 +70,7 @@ TEST_CASE("delta sharing equals the dense full-map join on random histories", "[
     // by the model's rules (so WALLs can be freed again, as with noise)
     for (int i = 0; i < robots; ++i) {
       if (rng() % 3 != 0) continue;
-      Scan scan;
-      scan.reset(6);
-      const int cx = rng() % geo.width, cy = rng() % geo.height;
-      for (int b = 0; b < 6; ++b) {
-        const int len = 1 + static_cast<int>(rng() % 6);
-        for (int k = 0; k < len; ++k) {
-          const int x = std::clamp(cx + static_cast<int>(rng() % 9) - 4, 0, geo.width - 1);
-          const int y = std::clamp(cy + static_cast<int>(rng() % 9) - 4, 0, geo.height - 1);
-          scan.cells.push_back({static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y)});
-        }
-        scan.hit[b] = rng() % 2 ? kHitWall : kHitNone;
-        scan.end[b] = static_cast<std::int32_t>(scan.cells.size());
-      }
-      maps[i].integrate(scan, nullptr);
-      for (int b = 0; b < 6; ++b) {
-        const int first = scan.begin_of(b), last = scan.end[b] - 1;
-        for (int c = first; c < last; ++c) {
-          const std::int32_t cell = geo.index(scan.cells[c].ix, scan.cells[c].iy);
-          drops += dense[i][cell] == kWall;
-          dense[i][cell] = kFree;
-        }
-        std::uint8_t& e = dense[i][geo.index(scan.cells[last].ix, scan.cells[last].iy)];
-        if (scan.hit[b] == kHitWall) e = kWall;
-        else if (e == kUnknown) e = kFrontier;
-      }
+      drops += scan_randomly(rng, geo, maps[i], dense[i]);
     }
     // synchronous exchange: receivers collect from what neighbours knew before
     std::vector<std::vector<TileUpdate>> inbox(robots);
@@ -168,4 +177,51 @@ TEST_CASE("receivers collecting at once on many threads pool one tile object eac
   }
   CHECK(maps[2].tile(0) != maps[2].tile(1));
   check_reference_counts(maps);
+}
+
+TEST_CASE("receivers that take their neighbours' install records get what reading the logs gives", "[sharing]") {
+  // the same history shared twice: in rounds, where receivers take the
+  // installs of the last rounds as bitsets (LocalMap::InstallRecord), and
+  // outside rounds, where they read every log entry; a receiver meets a
+  // neighbour again after up to 20 rounds, past the records kept
+  const GridGeometry geo{560, 70, 0.02};
+  const int robots = 12;
+  std::mt19937 rng(7);
+  std::vector<LocalMap> in_rounds(robots, LocalMap(geo)), by_log(robots, LocalMap(geo));
+  std::vector<std::vector<std::uint8_t>> dense(robots, std::vector<std::uint8_t>(geo.cell_count(), 0));
+  comms::RangeSharing rounds(robots), log(robots);
+  std::vector<comms::ShareStats> stats_rounds(robots), stats_log(robots);
+  long taken = 0;
+  for (int step = 0; step < 200; ++step) {
+    for (int i = 0; i < robots; ++i) {
+      if (rng() % 2 != 0) continue;
+      std::mt19937 again = rng;  // (the same scan into both maps)
+      scan_randomly(rng, geo, in_rounds[i], dense[i]);
+      scan_randomly(again, geo, by_log[i], dense[i]);
+    }
+    std::vector<std::vector<TileUpdate>> inbox_rounds(robots), inbox_log(robots);
+    rounds.begin_round();
+    for (int i = 0; i < robots; ++i) {
+      std::vector<int> nb;
+      for (int j = 0; j < robots; ++j) {
+        if (j != i && rng() % (1 + (i + j) % 20) == 0) nb.push_back(j);
+      }
+      rounds.collect(i, in_rounds, nb.data(), static_cast<int>(nb.size()), inbox_rounds[i], stats_rounds[i]);
+      log.collect(i, by_log, nb.data(), static_cast<int>(nb.size()), inbox_log[i], stats_log[i]);
+    }
+    rounds.end_collect();
+    for (int i = 0; i < robots; ++i) {
+      rounds.install(in_rounds[i], inbox_rounds[i], nullptr);
+      by_log[i].install(inbox_log[i].data(), inbox_log[i].size(), nullptr);
+    }
+    rounds.end_round();
+    for (int i = 0; i < robots; ++i) {
+      REQUIRE(in_rounds[i].dense() == by_log[i].dense());
+      REQUIRE(stats_rounds[i].bytes == stats_log[i].bytes);
+      REQUIRE(stats_rounds[i].messages == stats_log[i].messages);
+    }
+    check_reference_counts(in_rounds);
+    for (const LocalMap& m : in_rounds) taken += static_cast<long>(m.install_records());
+  }
+  CHECK(taken > 0);  // (installs were recorded)
 }
