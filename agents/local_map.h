@@ -251,10 +251,7 @@ class LocalMap {
   template <class F>
   void for_each_tile_changed_since(LogCursor from, F&& f) const {
     if (logged_since(from) >= 0) {
-      for (std::size_t k = from.at - log_base_; k < change_log_.size(); ++k) {
-        const LogEntry& e = change_log_[k];
-        if (e.content != nullptr) f(e.content, e.key);  // (null: the tile changed again later)
-      }
+      for_each_tile_changed_since(from, f, [](const InstallRecord&) { return false; });
       return;
     }
     for (int b : block_list_) {
@@ -293,7 +290,7 @@ class LocalMap {
     auto walk = [&](std::uint64_t begin, std::uint64_t end) {
       for (std::size_t k = begin - log_base_; k < end - log_base_; ++k) {
         const LogEntry& e = change_log_[k];
-        if (e.content != nullptr) {
+        if (e.content != nullptr) {  // (null: the tile changed again later)
           ++live;
           f(e.content, e.key);
         }
