@@ -39,6 +39,18 @@ Slot& probe(std::vector<Slot>& table, std::uint64_t key, Empty empty, Holds hold
     if (empty(table[h]) || holds(table[h])) return table[h];
   }
 }
+// makes room in an open-addressing table for one entry more than `used`
+// (keeping it at most half full, with at least `least` slots), moving
+// over the entries that are not `free`, each placed by key(entry)
+template <class Slot, class Free, class Key>
+void make_room(std::vector<Slot>& table, std::size_t used, std::size_t least, Free free, Key key) {
+  if (2 * (used + 1) <= table.size()) return;
+  std::vector<Slot> old(std::max(least, 2 * table.size()));
+  old.swap(table);
+  for (const Slot& e : old) {
+    if (!free(e)) probe(table, key(e), free, [](const Slot&) { return false; }) = e;
+  }
+}
 // tile objects hashed by address (they are at least 64 bytes apart)
 std::uint64_t address_key(const Tile* t) { return reinterpret_cast<std::uintptr_t>(t) >> 6; }
 }  // namespace
@@ -86,25 +98,13 @@ std::uint32_t RangeSharing::mark_of(std::int32_t key, const Tile* t) {
   std::uint32_t number;
   {
     std::lock_guard<std::mutex> guard(number_lock_);
-    if (numbered_round_ != round_id_) {
-      numbered_round_ = round_id_;
-      numbered_used_ = 0;
-    }
+    auto& tiles = tables_[round_no_ % kRounds].tiles;  // (as many as this round's entries)
     auto past = [this](const Numbered& e) { return e.round != round_id_; };
-    auto none = [](const Numbered&) { return false; };
-    if (2 * (numbered_used_ + 1) > numbered_.size()) {  // grow, keeping this round's entries
-      std::vector<Numbered> old(std::max<std::size_t>(1024, 2 * numbered_.size()));
-      old.swap(numbered_);
-      for (const Numbered& e : old) {
-        if (!past(e)) probe(numbered_, address_key(e.tile), past, none) = e;
-      }
-    }
+    make_room(numbered_, tiles.size(), 1024, past, [](const Numbered& e) { return address_key(e.tile); });
     Numbered& e = probe(numbered_, address_key(t), past, [t](const Numbered& e) { return e.tile == t; });
     if (past(e)) {
-      auto& tiles = tables_[round_no_ % kRounds].tiles;
       e = {t, round_id_, static_cast<std::uint32_t>(tiles.size())};
       tiles.emplace_back(key, t);
-      ++numbered_used_;
     }
     number = e.number;
   }
@@ -162,13 +162,7 @@ const Tile* RangeSharing::RoundPool::intern(std::int32_t key, const Tile* t) {
     });
     if (!stale(e)) return e.content;
   }
-  if (2 * (shard.used + 1) > shard.slots.size()) {  // grow, keeping this round's entries
-    std::vector<Entry> old(std::max<std::size_t>(64, 2 * shard.slots.size()));
-    old.swap(shard.slots);
-    for (const Entry& e : old) {
-      if (!stale(e)) probe(shard.slots, e.hash, stale, none) = e;
-    }
-  }
+  make_room(shard.slots, shard.used, 64, stale, [](const Entry& e) { return e.hash; });  // (keeping this round's)
   probe(shard.slots, hash, stale, none) = {round_, key, hash, t};
   ++shard.used;
   return t;

@@ -6,7 +6,9 @@
 // tiles the sender changed since, or where the receiver's own knowledge fell
 // (a scan freed a WALL). Joining just those tiles gives exactly the full-map
 // join. A joined tile that equals the sender's is shared, not copied
-// (agents/tile.h), and one the receiver already shares costs nothing.
+// (agents/tile.h), and one the receiver already shares costs nothing. What
+// a sender installed in one of the last rounds is read as a bitset over the
+// round's numbered tiles, not entry by entry (LocalMap::InstallRecord).
 
 #include <atomic>
 #include <cstdint>
@@ -153,8 +155,6 @@ class RangeSharing {
   };
   std::mutex number_lock_;
   std::vector<Numbered> numbered_;
-  std::size_t numbered_used_ = 0;
-  std::uint64_t numbered_round_ = 0;
   // this round's id among the rounds of every RangeSharing in the process:
   // the threads' caches outlive an instance, and tile addresses are reused
   std::uint64_t round_id_ = 0;
