@@ -251,7 +251,8 @@ class LocalMap {
   template <class F>
   void for_each_tile_changed_since(LogCursor from, F&& f) const {
     if (logged_since(from) >= 0) {
-      for_each_tile_changed_since(from, f, [](const InstallRecord&) { return false; });
+      for_each_tile_changed_since(
+          from, f, [](const InstallRecord&) { return false; }, [](std::size_t) {});
       return;
     }
     for (int b : block_list_) {
@@ -283,11 +284,15 @@ class LocalMap {
   /// >= 0), except that the entries of each install record after `from`
   /// that take(record) accepts are not read. Returns the number of entries
   /// that tell what their tile holds now, those of the records taken too.
-  template <class F, class Take>
-  std::int64_t for_each_tile_changed_since(LogCursor from, F&& f, Take&& take) const {
+  /// Before each stretch of entries it reads, calls room(entries in it), at
+  /// least the calls of f that follow until the next room.
+  template <class F, class Take, class Room>
+  std::int64_t for_each_tile_changed_since(LogCursor from, F&& f, Take&& take, Room&& room) const {
     assert(logged_since(from) >= 0);
     std::int64_t live = 0;
     auto walk = [&](std::uint64_t begin, std::uint64_t end) {
+      if (begin == end) return;
+      room(static_cast<std::size_t>(end - begin));
       for (std::size_t k = begin - log_base_; k < end - log_base_; ++k) {
         const LogEntry& e = change_log_[k];
         if (e.content != nullptr) {  // (null: the tile changed again later)

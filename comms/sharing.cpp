@@ -202,17 +202,17 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     std::int64_t sent = 0;
     // (from the log without a branch on whether the receiver holds the
     // tile, which follows no pattern the processor could learn; entries
-    // changed again later come in runs)
-    if (const std::ptrdiff_t logged = theirs.logged_since(it->sender_at); logged >= 0) {
+    // changed again later come in runs); room is made for the entries read
+    // only, not those of the install records taken
+    if (theirs.logged_since(it->sender_at) >= 0) {
       std::size_t kept = offers.size();
-      offers.resize(kept + static_cast<std::size_t>(logged));
       sent += theirs.for_each_tile_changed_since(
           it->sender_at,
           [&](const Tile* c, int key) {
             offers[kept] = {key, c};
             kept += static_cast<std::size_t>(mine.tile_by_key(key) != c);
           },
-          take);
+          take, [&](std::size_t entries) { offers.resize(kept + entries); });
       offers.resize(kept);
     } else {  // (the blocks' walk, whose count is not known ahead, appends)
       theirs.for_each_tile_changed_since(it->sender_at, [&](const Tile* c, int key) {
