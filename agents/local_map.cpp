@@ -137,8 +137,8 @@ void LocalMap::log_change(int b, int slot) {
     const std::uint64_t pos = log_base_ + at - 1;
     if (const std::uint32_t mark = records_.empty() || pos < records_.front().log_begin ? 0 : log_mark_[at - 1];
         mark != 0) {
-      for (auto r = records_.rbegin(); r != records_.rend(); ++r) {
-        if (pos < r->log_begin || pos >= r->log_end) continue;
+      for (InstallRecord* r = records_.end(); r != records_.begin();) {
+        if (--r; pos < r->log_begin || pos >= r->log_end) continue;
         std::uint64_t& word = r->bits[(mark - 1) >> 6];
         const std::uint64_t bit = std::uint64_t{1} << ((mark - 1) & 63);
         r->live -= (word & bit) != 0;
@@ -374,7 +374,7 @@ void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellC
   ++version_;
   const bool record = round != 0 && change_log_keep_ != kNoChangeLog;
   InstallRecord rec;
-  if (record && records_.size() == kKeepRecords) {  // the oldest goes, and lends its words
+  if (record && records_.full()) {  // the oldest goes, and lends its words
     rec.bits = std::move(records_.front().bits);
     rec.bits.clear();
     records_.pop_front();
@@ -452,7 +452,7 @@ double LocalMap::memory_bytes() const {
                                      block_list_.size() * sizeof(Block) +
                                      change_log_.capacity() * sizeof(LogEntry) +
                                      log_mark_.capacity() * sizeof(std::uint32_t) + drop_log_.capacity() * sizeof(TileStamp));
-  for (const InstallRecord& r : records_) bytes += static_cast<double>(sizeof r + r.bits.capacity() * sizeof(std::uint64_t));
+  for (const InstallRecord& r : records_) bytes += static_cast<double>(r.bits.capacity() * sizeof(std::uint64_t));
   for_each_tile([&](int, const Tile& t) {
     bytes += static_cast<double>(sizeof(Tile)) / std::max(1, t.refs.load(std::memory_order_relaxed));
   });

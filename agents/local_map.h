@@ -12,9 +12,9 @@
 // first use. A map of a 300 m world that knows nothing costs a few KiB.
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cstdint>
-#include <deque>
 #include <limits>
 #include <memory>
 #include <span>
@@ -280,6 +280,40 @@ class LocalMap {
   /// Records kept: those of the last installs.
   static constexpr std::size_t kKeepRecords = 8;
   [[nodiscard]] std::size_t install_records() const { return records_.size(); }
+  /// The records of the last installs, oldest first (in log order), kept
+  /// in the map itself: a reader finds those after its cursor without first
+  /// fetching where they are.
+  class Records {
+   public:
+    [[nodiscard]] std::size_t size() const { return n_; }
+    [[nodiscard]] bool empty() const { return n_ == 0; }
+    [[nodiscard]] bool full() const { return n_ == kKeepRecords; }
+    [[nodiscard]] const InstallRecord* begin() const { return r_.data(); }
+    [[nodiscard]] const InstallRecord* end() const { return r_.data() + n_; }
+    [[nodiscard]] InstallRecord* begin() { return r_.data(); }
+    [[nodiscard]] InstallRecord* end() { return r_.data() + n_; }
+    [[nodiscard]] InstallRecord& front() { return r_[0]; }
+    [[nodiscard]] const InstallRecord& front() const { return r_[0]; }
+    /// Drops the oldest.
+    void pop_front() {
+      std::rotate(r_.begin(), r_.begin() + 1, r_.begin() + static_cast<std::ptrdiff_t>(n_));
+      --n_;
+    }
+    void push_back(InstallRecord&& r) {
+      assert(!full() && (n_ == 0 || r_[n_ - 1].log_end <= r.log_begin));
+      r_[n_++] = std::move(r);
+    }
+    /// The first record whose entries lie at or after log position `at`.
+    [[nodiscard]] const InstallRecord* first_from(std::uint64_t at) const {
+      const InstallRecord* r = end();
+      while (r != begin() && (r - 1)->log_begin >= at) --r;
+      return r;
+    }
+
+   private:
+    std::array<InstallRecord, kKeepRecords> r_;
+    std::size_t n_ = 0;
+  };
   /// As for_each_tile_changed_since(from), from the log (logged_since(from)
   /// >= 0), except that the entries of each install record after `from`
   /// that take(record) accepts are not read. Returns the number of entries
@@ -302,11 +336,11 @@ class LocalMap {
       }
     };
     std::uint64_t at = from.at;
-    for (const InstallRecord& r : records_) {
-      if (r.log_begin < at || !take(r)) continue;
-      walk(at, r.log_begin);
-      live += r.live;
-      at = r.log_end;
+    for (const InstallRecord* r = records_.first_from(at); r != records_.end(); ++r) {
+      if (!take(*r)) continue;
+      walk(at, r->log_begin);
+      live += r->live;
+      at = r->log_end;
     }
     walk(at, log_base_ + change_log_.size());
     return live;
@@ -421,7 +455,7 @@ class LocalMap {
   std::vector<LogEntry> change_log_;
   std::vector<std::uint32_t> log_mark_;  // (change_log_) 1 + the number of an install's tile, else 0
   std::uint32_t install_mark_ = 0;       // (install) the update's, while it is logged
-  std::deque<InstallRecord> records_;    // the last installs', oldest first
+  Records records_;
   std::uint64_t log_base_ = 0;  // the position of change_log_[0] among every change logged
   std::size_t change_log_keep_ = kChangeLogKeep;
   bool fetch_ahead_ = true;
