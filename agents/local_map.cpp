@@ -306,6 +306,18 @@ int free_run(const ScanCell* cells, int c, int last, const std::uint64_t* rows, 
   return c;
 }
 
+// whether `next` holds WALL in a cell where `old` (null: all UNKNOWN) does
+// not: most merged tiles gain no wall, and this asks without a branch a row
+bool gains_walls(const Tile* old, const Tile& next) {
+  std::uint64_t gained = 0;
+  if (old == nullptr) {
+    for (int row = 0; row < Tile::kSize; ++row) gained |= wall_lanes(next.rows[row]);
+  } else {
+    for (int row = 0; row < Tile::kSize; ++row) gained |= wall_lanes(next.rows[row]) & ~wall_lanes(old->rows[row]);
+  }
+  return gained != 0;
+}
+
 }  // namespace
 
 void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
@@ -401,7 +413,7 @@ void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellC
       assert(!old || join_rows(old->rows[row], next->rows[row]) == next->rows[row]);
     }
 #endif
-    if (changes != nullptr) {
+    if (changes != nullptr && gains_walls(old.get(), *next.get())) {
       const int x0 = (u.tile % tiles_x_) << Tile::kShift, y0 = (u.tile / tiles_x_) << Tile::kShift;
       for (int row = 0; row < Tile::kSize; ++row) {
         const std::uint64_t was = old ? old->rows[row] : 0;
