@@ -190,11 +190,21 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     for (std::size_t w = 0; w < r.bits.size(); ++w) bits[w] |= r.bits[w];
     return true;
   };
+  // the contacts by sender, found by one walk along them (the neighbours
+  // ascend too), which reads them in order, not by halves; by halves where
+  // the contacts left far outnumber the neighbours left
+  std::size_t at = 0;
   for (int n = 0; n < count; ++n) {
     const int j = neighbours[n];
-    auto it = std::lower_bound(seen.begin(), seen.end(), j,
-                               [](const Contact& e, int id) { return e.sender < id; });
-    if (it == seen.end() || it->sender != j) it = seen.insert(it, Contact{j, 0, {}});
+    if (seen.size() - at > 16 * static_cast<std::size_t>(count - n)) {
+      at = static_cast<std::size_t>(std::lower_bound(seen.begin() + static_cast<std::ptrdiff_t>(at), seen.end(), j,
+                                                     [](const Contact& e, int id) { return e.sender < id; }) -
+                                    seen.begin());
+    } else {
+      while (at < seen.size() && seen[at].sender < j) ++at;
+    }
+    if (at == seen.size() || seen[at].sender != j) seen.insert(seen.begin() + static_cast<std::ptrdiff_t>(at), Contact{j, 0, {}});
+    const auto it = seen.begin() + static_cast<std::ptrdiff_t>(at++);
     const LocalMap& theirs = maps[j];
     // the tiles the sender changed since the last contact, and those where
     // the receiver's own knowledge fell since (a tile in both is sent once);
