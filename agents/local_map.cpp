@@ -76,7 +76,6 @@ LocalMap::LocalMap(const LocalMap& other)
       block_list_(other.block_list_),
       version_(other.version_),
       change_log_(other.change_log_),
-      log_mark_(other.log_mark_),
       records_(other.records_),
       log_base_(other.log_base_),
       change_log_keep_(other.change_log_keep_),
@@ -135,7 +134,7 @@ void LocalMap::log_change(int b, int slot) {
     // (the mark read only where a record may hold the entry: it is another
     // line to fetch)
     const std::uint64_t pos = log_base_ + at - 1;
-    if (const std::uint32_t mark = records_.empty() || pos < records_.front().log_begin ? 0 : log_mark_[at - 1];
+    if (const std::uint32_t mark = records_.empty() || pos < records_.front().log_begin ? 0 : blk.log_mark[slot];
         mark != 0) {
       for (InstallRecord* r = records_.end(); r != records_.begin();) {
         if (--r; pos < r->log_begin || pos >= r->log_end) continue;
@@ -148,8 +147,8 @@ void LocalMap::log_change(int b, int slot) {
     }
   }
   change_log_.push_back({version_, make_key(b, slot), t});
-  log_mark_.push_back(install_mark_);
   blk.log_at[slot] = static_cast<std::uint32_t>(change_log_.size());
+  blk.log_mark[slot] = install_mark_;
 }
 
 void LocalMap::trim_change_log() {
@@ -166,7 +165,6 @@ void LocalMap::trim_change_log() {
     if (e->content != nullptr) at(*e) = 0;
   }
   log_base_ += static_cast<std::uint64_t>(cut - change_log_.begin());
-  log_mark_.erase(log_mark_.begin(), log_mark_.begin() + (cut - change_log_.begin()));
   change_log_.erase(change_log_.begin(), cut);
   while (!records_.empty() && records_.front().log_begin < log_base_) records_.pop_front();
   for (std::size_t k = 0; k < change_log_.size(); ++k) {
@@ -401,6 +399,7 @@ void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellC
         __builtin_prefetch(&ahead->tiles[s]);
         __builtin_prefetch(&ahead->version[s]);
         __builtin_prefetch(&ahead->log_at[s]);
+        __builtin_prefetch(&ahead->log_mark[s]);
       }
     }
     TileUpdate& u = updates[k];
@@ -463,7 +462,7 @@ double LocalMap::memory_bytes() const {
                                      block_list_.capacity() * sizeof(int) +
                                      block_list_.size() * sizeof(Block) +
                                      change_log_.capacity() * sizeof(LogEntry) +
-                                     log_mark_.capacity() * sizeof(std::uint32_t) + drop_log_.capacity() * sizeof(TileStamp));
+                                     drop_log_.capacity() * sizeof(TileStamp));
   for (const InstallRecord& r : records_) bytes += static_cast<double>(r.bits.capacity() * sizeof(std::uint64_t));
   for_each_tile([&](int, const Tile& t) {
     bytes += static_cast<double>(sizeof(Tile)) / std::max(1, t.refs.load(std::memory_order_relaxed));

@@ -389,6 +389,7 @@ class LocalMap {
     std::uint64_t frontier_mask[kBlockTiles / 64] = {};  // tiles holding a FRONTIER
     std::uint64_t complete_mask[kBlockTiles / 64] = {};  // complete tiles (track_complete)
     std::uint32_t log_at[kBlockTiles] = {};  // 1 + the index of each tile's change log entry, 0 if none
+    std::uint32_t log_mark[kBlockTiles] = {};  // (log_at's entry) 1 + the number of an install's tile, else 0
   };
   struct TileStamp {
     std::uint32_t version;
@@ -453,7 +454,6 @@ class LocalMap {
   // recent tile changes, ascending version (whole versions), each tile's
   // latest with the tile it holds
   std::vector<LogEntry> change_log_;
-  std::vector<std::uint32_t> log_mark_;  // (change_log_) 1 + the number of an install's tile, else 0
   std::uint32_t install_mark_ = 0;       // (install) the update's, while it is logged
   Records records_;
   std::uint64_t log_base_ = 0;  // the position of change_log_[0] among every change logged
