@@ -318,8 +318,8 @@ class LocalMap {
   /// >= 0), except that the entries of each install record after `from`
   /// that take(record) accepts are not read. Returns the number of entries
   /// that tell what their tile holds now, those of the records taken too.
-  /// Before each stretch of entries it reads, calls room(entries in it), at
-  /// least the calls of f that follow until the next room.
+  /// Before each stretch of entries it reads, it calls room(n): f is called
+  /// at most n times before the next room.
   template <class F, class Take, class Room>
   std::int64_t for_each_tile_changed_since(LogCursor from, F&& f, Take&& take, Room&& room) const {
     assert(logged_since(from) >= 0);

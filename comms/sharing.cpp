@@ -168,6 +168,24 @@ const Tile* RangeSharing::RoundPool::intern(std::int32_t key, const Tile* t) {
   return t;
 }
 
+RangeSharing::Contact& RangeSharing::contact_of(std::vector<Contact>& seen, std::size_t& at, int sender,
+                                                int left) {
+  // one walk along the contacts (the senders ascend too), which reads them
+  // in order, not by halves; by halves where the contacts left far
+  // outnumber the senders left
+  if (seen.size() - at > 16 * static_cast<std::size_t>(left)) {
+    at = static_cast<std::size_t>(std::lower_bound(seen.begin() + static_cast<std::ptrdiff_t>(at), seen.end(), sender,
+                                                   [](const Contact& e, int id) { return e.sender < id; }) -
+                                  seen.begin());
+  } else {
+    while (at < seen.size() && seen[at].sender < sender) ++at;
+  }
+  if (at == seen.size() || seen[at].sender != sender) {
+    seen.insert(seen.begin() + static_cast<std::ptrdiff_t>(at), Contact{sender, 0, {}});
+  }
+  return seen[at++];
+}
+
 void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const int* neighbours,
                            int count, std::vector<TileUpdate>& out, ShareStats& stats) {
   auto& seen = last_seen_[self];
@@ -190,21 +208,10 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     for (std::size_t w = 0; w < r.bits.size(); ++w) bits[w] |= r.bits[w];
     return true;
   };
-  // the contacts by sender, found by one walk along them (the neighbours
-  // ascend too), which reads them in order, not by halves; by halves where
-  // the contacts left far outnumber the neighbours left
-  std::size_t at = 0;
+  std::size_t at = 0;  // (contact_of's place in `seen`)
   for (int n = 0; n < count; ++n) {
     const int j = neighbours[n];
-    if (seen.size() - at > 16 * static_cast<std::size_t>(count - n)) {
-      at = static_cast<std::size_t>(std::lower_bound(seen.begin() + static_cast<std::ptrdiff_t>(at), seen.end(), j,
-                                                     [](const Contact& e, int id) { return e.sender < id; }) -
-                                    seen.begin());
-    } else {
-      while (at < seen.size() && seen[at].sender < j) ++at;
-    }
-    if (at == seen.size() || seen[at].sender != j) seen.insert(seen.begin() + static_cast<std::ptrdiff_t>(at), Contact{j, 0, {}});
-    const auto it = seen.begin() + static_cast<std::ptrdiff_t>(at++);
+    Contact& contact = contact_of(seen, at, j, count - n);
     const LocalMap& theirs = maps[j];
     // the tiles the sender changed since the last contact, and those where
     // the receiver's own knowledge fell since (a tile in both is sent once);
@@ -214,10 +221,10 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     // tile, which follows no pattern the processor could learn; entries
     // changed again later come in runs); room is made for the entries read
     // only, not those of the install records taken
-    if (theirs.logged_since(it->sender_at) >= 0) {
+    if (theirs.logged_since(contact.sender_at) >= 0) {
       std::size_t kept = offers.size();
       sent += theirs.for_each_tile_changed_since(
-          it->sender_at,
+          contact.sender_at,
           [&](const Tile* c, int key) {
             offers[kept] = {key, c};
             kept += static_cast<std::size_t>(mine.tile_by_key(key) != c);
@@ -225,25 +232,25 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
           take, [&](std::size_t entries) { offers.resize(kept + entries); });
       offers.resize(kept);
     } else {  // (the blocks' walk, whose count is not known ahead, appends)
-      theirs.for_each_tile_changed_since(it->sender_at, [&](const Tile* c, int key) {
+      theirs.for_each_tile_changed_since(contact.sender_at, [&](const Tile* c, int key) {
         ++sent;
         if (mine.tile_by_key(key) != c) offers.push_back({key, c});
       });
     }
     dropped.clear();
-    mine.for_each_tile_dropped_since(it->receiver_version, [&](int t) { dropped.push_back(mine.key_of(t)); });
+    mine.for_each_tile_dropped_since(contact.receiver_version, [&](int t) { dropped.push_back(mine.key_of(t)); });
     std::sort(dropped.begin(), dropped.end());
     dropped.erase(std::unique(dropped.begin(), dropped.end()), dropped.end());
     for (int key : dropped) {
       const Tile* c = theirs.tile_by_key(key);
-      if (c == nullptr || theirs.changed_since_by_key(key, it->sender_at.version)) continue;
+      if (c == nullptr || theirs.changed_since_by_key(key, contact.sender_at.version)) continue;
       ++sent;
       if (mine.tile_by_key(key) != c) offers.push_back({key, c});
     }
     stats.messages += 1;
     stats.bytes += kHeaderBytes + sent * kTileBytes;
-    it->sender_at = theirs.cursor();
-    it->receiver_version = mine.version();  // (the install that follows lowers no cell)
+    contact.sender_at = theirs.cursor();
+    contact.receiver_version = mine.version();  // (the install that follows lowers no cell)
   }
   // the tiles of the install records taken, each once
   for (std::uint32_t k = 0; k < kRounds; ++k) {

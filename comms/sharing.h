@@ -86,6 +86,10 @@ class RangeSharing {
   };
   // per receiver: its contacts, by sender id
   std::vector<std::vector<Contact>> last_seen_;
+  // the contact with `sender` (made if new), looked for from `at` on,
+  // which then moves past it: for senders in ascending order, `left` of
+  // them still to come
+  static Contact& contact_of(std::vector<Contact>& seen, std::size_t& at, int sender, int left);
   // scratch of one collect (thread-local: receivers collect in parallel)
   static thread_local std::vector<Offer> offers_;
   static thread_local std::vector<const Tile*> seen_;
