@@ -293,7 +293,6 @@ class LocalMap {
     [[nodiscard]] InstallRecord* begin() { return r_.data(); }
     [[nodiscard]] InstallRecord* end() { return r_.data() + n_; }
     [[nodiscard]] InstallRecord& front() { return r_[0]; }
-    [[nodiscard]] const InstallRecord& front() const { return r_[0]; }
     /// Drops the oldest.
     void pop_front() {
       std::rotate(r_.begin(), r_.begin() + 1, r_.begin() + static_cast<std::ptrdiff_t>(n_));

@@ -307,11 +307,11 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     // from now on); one borrowed is someone's already, which other
     // receivers borrow alike
     const Tile* pooled = in_round && g.best == g.made.get() ? pool_.intern(g.key, g.best) : g.best;
+    const std::uint32_t mark = numbered ? mark_of(g.key, pooled) : 0;
     if (in_round && pooled != g.made.get()) {  // lent: counted at end_collect
       lent_.local().push_back(pooled);
-      out.push_back({mine.index_of(g.key), TileRef(), pooled, numbered ? mark_of(g.key, pooled) : 0});
+      out.push_back({mine.index_of(g.key), TileRef(), pooled, mark});
     } else {
-      const std::uint32_t mark = numbered ? mark_of(g.key, pooled) : 0;
       out.push_back({mine.index_of(g.key), keep_joined(pooled, g.made), nullptr, mark});
     }
     handed += numbered;
