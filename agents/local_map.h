@@ -161,48 +161,51 @@ class LocalMap {
   template <class Near, class Far>
   void for_each_frontier_near_far(double x, double y, double far_m, Near&& near, Far&& far) const {
     const double res = geometry_.resolution_m, side = Tile::kSize * res, far2 = far_m * far_m;
-    constexpr int kAhead = 4;  // tiles whose headers are fetched ahead
-    int slots[kBlockTiles];
+    // The walk waits on memory: each robot's blocks and tiles are its own,
+    // and the caches have let go of them since its last step. So it runs in
+    // two passes. The first lists the frontier tiles of every block, in
+    // order, from the blocks' masks (fetched a few blocks ahead); the second
+    // walks that list, fetching each tile's pointer some tiles ahead and the
+    // tile itself fewer tiles ahead, across block boundaries.
+    constexpr int kMasksAhead = 4, kPointersAhead = 16, kTilesAhead = 6;
+    thread_local std::vector<int> keys;  // make_key(block, slot)
+    keys.clear();
     const int blocks = static_cast<int>(block_list_.size());
     for (int bi = 0; bi < blocks; ++bi) {
+      if (bi + kMasksAhead < blocks) __builtin_prefetch(blocks_[block_list_[bi + kMasksAhead]]->frontier_mask);
       const int b = block_list_[bi];
       const Block& blk = *blocks_[b];
-      // the frontier masks of the blocks two on: each robot's blocks are its
-      // own, and the caches have let go of them since its last step
-      if (bi + 2 < blocks) __builtin_prefetch(blocks_[block_list_[bi + 2]]->frontier_mask);
-      // the block's frontier tiles in order; each tile's header is fetched a
-      // few tiles ahead (the tiles lie far apart in memory, and reading one
-      // would otherwise wait for it)
-      int n = 0;
       for (int w = 0; w < kBlockTiles / 64; ++w) {
-        for (std::uint64_t m = blk.frontier_mask[w]; m != 0; m &= m - 1) slots[n++] = w * 64 + std::countr_zero(m);
+        for (std::uint64_t m = blk.frontier_mask[w]; m != 0; m &= m - 1) keys.push_back(make_key(b, w * 64 + std::countr_zero(m)));
       }
-      for (int i = 0, line = -1; i < n; ++i) {  // the lines of the tiles' pointers
-        if (slots[i] >> 3 == line) continue;
-        line = slots[i] >> 3;
-        __builtin_prefetch(&blk.tiles[slots[i]]);
+    }
+    const int n = static_cast<int>(keys.size());
+    auto pointer = [&](int i) -> const TileRef& { return blocks_[key_block(keys[i])]->tiles[key_slot(keys[i])]; };
+    auto fetch_tile = [&](int i) {
+      const char* t = reinterpret_cast<const char*>(pointer(i).get());
+      __builtin_prefetch(t);
+    };
+    for (int i = 0; i < std::min(n, kPointersAhead); ++i) __builtin_prefetch(&pointer(i));
+    for (int i = 0; i < std::min(n, kTilesAhead); ++i) fetch_tile(i);
+    for (int i = 0; i < n; ++i) {
+      if (i + kPointersAhead < n) __builtin_prefetch(&pointer(i + kPointersAhead));
+      if (i + kTilesAhead < n) fetch_tile(i + kTilesAhead);
+      const int b = key_block(keys[i]), s = key_slot(keys[i]);
+      const int x0 = (((b % blocks_x_) << kBlockShift) + (s & ((1 << kBlockShift) - 1))) << Tile::kShift;
+      const int y0 = (((b / blocks_x_) << kBlockShift) + (s >> kBlockShift)) << Tile::kShift;
+      const Tile& tile = *pointer(i).get();
+      const double dx = std::max({0.0, x0 * res - x, x - (x0 * res + side)});
+      const double dy = std::max({0.0, y0 * res - y, y - (y0 * res + side)});
+      if (dx * dx + dy * dy > far2) {
+        const double count = tile.frontiers;
+        far((x0 + tile.frontier_col_sum / count + 0.5) * res, (y0 + tile.frontier_row_sum / count + 0.5) * res,
+            tile.frontiers);
+        continue;
       }
-      for (int i = 0; i < std::min(n, kAhead); ++i) __builtin_prefetch(blk.tiles[slots[i]].get());
-      const int bx = (b % blocks_x_) << kBlockShift, by = (b / blocks_x_) << kBlockShift;
-      for (int i = 0; i < n; ++i) {
-        if (i + kAhead < n) __builtin_prefetch(blk.tiles[slots[i + kAhead]].get());
-        const int s = slots[i];
-        const int x0 = (bx + (s & ((1 << kBlockShift) - 1))) << Tile::kShift;
-        const int y0 = (by + (s >> kBlockShift)) << Tile::kShift;
-        const Tile& tile = *blk.tiles[s].get();
-        const double dx = std::max({0.0, x0 * res - x, x - (x0 * res + side)});
-        const double dy = std::max({0.0, y0 * res - y, y - (y0 * res + side)});
-        if (dx * dx + dy * dy > far2) {
-          const double count = tile.frontiers;
-          far((x0 + tile.frontier_col_sum / count + 0.5) * res, (y0 + tile.frontier_row_sum / count + 0.5) * res,
-              tile.frontiers);
-          continue;
-        }
-        for (std::uint32_t rm = tile.frontier_rows; rm != 0; rm &= rm - 1) {
-          const int row = std::countr_zero(rm);
-          for (std::uint64_t l = frontier_lanes(tile.rows[row]); l != 0; l &= l - 1) {
-            near(geometry_.center_x(x0 + std::countr_zero(l) / 2), geometry_.center_y(y0 + row));
-          }
+      for (std::uint32_t rm = tile.frontier_rows; rm != 0; rm &= rm - 1) {
+        const int row = std::countr_zero(rm);
+        for (std::uint64_t l = frontier_lanes(tile.rows[row]); l != 0; l &= l - 1) {
+          near(geometry_.center_x(x0 + std::countr_zero(l) / 2), geometry_.center_y(y0 + row));
         }
       }
     }
