@@ -393,9 +393,9 @@ void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellC
   bool whole = true;  // every entry of the install is in the record
   for (std::size_t k = 0; k < count; ++k) {
     if (k + 2 < count) {  // the slot two updates on: its lines of the block, fetched now
-      const int t = updates[k + 2].tile;
-      if (const Block* ahead = blocks_[block_of(t)].get(); ahead != nullptr) {
-        const int s = slot_of(t);
+      const int key = updates[k + 2].key;
+      if (const Block* ahead = blocks_[key_block(key)].get(); ahead != nullptr) {
+        const int s = key_slot(key);
         __builtin_prefetch(&ahead->tiles[s]);
         __builtin_prefetch(&ahead->version[s]);
         __builtin_prefetch(&ahead->log_at[s]);
@@ -404,7 +404,7 @@ void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellC
     }
     TileUpdate& u = updates[k];
     TileRef next = u.lent != nullptr ? TileRef::adopt(std::exchange(u.lent, nullptr)) : std::move(u.ref);
-    const int b = block_of(u.tile), s = slot_of(u.tile);
+    const int b = key_block(u.key), s = key_slot(u.key);
     TileRef& old = block(b).tiles[s];
     if (next.get() == old.get()) continue;
 #ifndef NDEBUG
@@ -413,7 +413,8 @@ void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellC
     }
 #endif
     if (changes != nullptr && gains_walls(old.get(), *next.get())) {
-      const int x0 = (u.tile % tiles_x_) << Tile::kShift, y0 = (u.tile / tiles_x_) << Tile::kShift;
+      const int tile = tile_index(b, s);
+      const int x0 = (tile % tiles_x_) << Tile::kShift, y0 = (tile / tiles_x_) << Tile::kShift;
       for (int row = 0; row < Tile::kSize; ++row) {
         const std::uint64_t was = old ? old->rows[row] : 0;
         for (std::uint64_t l = wall_lanes(next->rows[row]) & ~wall_lanes(was); l != 0; l &= l - 1) {
@@ -452,7 +453,7 @@ void LocalMap::join(const LocalMap& other, std::vector<CellChange>* changes) {
     const Tile* best = tile(t);
     TileRef made;
     join_tile(best, made, &theirs);
-    if (best != tile(t)) ups.push_back({t, keep_joined(best, made)});
+    if (best != tile(t)) ups.push_back({key_of(t), keep_joined(best, made)});
   });
   install(ups.data(), ups.size(), changes);
 }

@@ -45,18 +45,18 @@ struct CellChange {
 /// `lent`, a tile whose reference someone counts in a batch before the
 /// install (RangeSharing), which the install then adopts.
 struct TileUpdate {
-  std::int32_t tile;
+  std::int32_t key;  // the tile's (LocalMap::key_of)
   TileRef ref;
   const Tile* lent = nullptr;
   std::uint32_t mark = 0;  // 1 + the content's number in its sharing round, or 0 (LocalMap::InstallRecord)
 
-  TileUpdate(std::int32_t t, TileRef r, const Tile* l = nullptr, std::uint32_t m = 0)
-      : tile(t), ref(std::move(r)), lent(l), mark(m) {}
+  TileUpdate(std::int32_t k, TileRef r, const Tile* l = nullptr, std::uint32_t m = 0)
+      : key(k), ref(std::move(r)), lent(l), mark(m) {}
   // moved, never copied: a lent reference is adopted once
   TileUpdate(TileUpdate&& o) noexcept
-      : tile(o.tile), ref(std::move(o.ref)), lent(std::exchange(o.lent, nullptr)), mark(o.mark) {}
+      : key(o.key), ref(std::move(o.ref)), lent(std::exchange(o.lent, nullptr)), mark(o.mark) {}
   TileUpdate& operator=(TileUpdate&& o) noexcept {
-    tile = o.tile;
+    key = o.key;
     ref = std::move(o.ref);
     lent = std::exchange(o.lent, nullptr);
     mark = o.mark;

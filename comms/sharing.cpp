@@ -310,9 +310,9 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
     const std::uint32_t mark = numbered ? mark_of(g.key, pooled) : 0;
     if (in_round && pooled != g.made.get()) {  // lent: counted at end_collect
       lent_.local().push_back(pooled);
-      out.push_back({mine.index_of(g.key), TileRef(), pooled, mark});
+      out.push_back({g.key, TileRef(), pooled, mark});
     } else {
-      out.push_back({mine.index_of(g.key), keep_joined(pooled, g.made), nullptr, mark});
+      out.push_back({g.key, keep_joined(pooled, g.made), nullptr, mark});
     }
     handed += numbered;
   }
