@@ -167,33 +167,36 @@ class LocalMap {
     // order, from the blocks' masks (fetched a few blocks ahead); the second
     // walks that list, fetching each tile's pointer some tiles ahead and the
     // tile itself fewer tiles ahead, across block boundaries.
+    // (`listed` is the thread's own, so a callback must not walk a map too)
     constexpr int kMasksAhead = 4, kPointersAhead = 16, kTilesAhead = 6;
-    thread_local std::vector<int> keys;  // make_key(block, slot)
-    keys.clear();
+    struct Listed {
+      const TileRef* ref;  // the tile's slot in its block
+      int x0, y0;          // its first cell
+    };
+    thread_local std::vector<Listed> listed;
+    listed.clear();
     const int blocks = static_cast<int>(block_list_.size());
     for (int bi = 0; bi < blocks; ++bi) {
       if (bi + kMasksAhead < blocks) __builtin_prefetch(blocks_[block_list_[bi + kMasksAhead]]->frontier_mask);
       const int b = block_list_[bi];
       const Block& blk = *blocks_[b];
+      const auto [bx, by] = block_xy(b);
       for (int w = 0; w < kBlockTiles / 64; ++w) {
-        for (std::uint64_t m = blk.frontier_mask[w]; m != 0; m &= m - 1) keys.push_back(make_key(b, w * 64 + std::countr_zero(m)));
+        for (std::uint64_t m = blk.frontier_mask[w]; m != 0; m &= m - 1) {
+          const int slot = w * 64 + std::countr_zero(m);
+          const auto [sx, sy] = slot_xy(slot);
+          listed.push_back({&blk.tiles[slot], (bx + sx) << Tile::kShift, (by + sy) << Tile::kShift});
+        }
       }
     }
-    const int n = static_cast<int>(keys.size());
-    auto pointer = [&](int i) -> const TileRef& { return blocks_[key_block(keys[i])]->tiles[key_slot(keys[i])]; };
-    auto fetch_tile = [&](int i) {
-      const char* t = reinterpret_cast<const char*>(pointer(i).get());
-      __builtin_prefetch(t);
-    };
-    for (int i = 0; i < std::min(n, kPointersAhead); ++i) __builtin_prefetch(&pointer(i));
-    for (int i = 0; i < std::min(n, kTilesAhead); ++i) fetch_tile(i);
+    const int n = static_cast<int>(listed.size());
+    for (int i = 0; i < std::min(n, kPointersAhead); ++i) __builtin_prefetch(listed[i].ref);
+    for (int i = 0; i < std::min(n, kTilesAhead); ++i) __builtin_prefetch(listed[i].ref->get());
     for (int i = 0; i < n; ++i) {
-      if (i + kPointersAhead < n) __builtin_prefetch(&pointer(i + kPointersAhead));
-      if (i + kTilesAhead < n) fetch_tile(i + kTilesAhead);
-      const int b = key_block(keys[i]), s = key_slot(keys[i]);
-      const int x0 = (((b % blocks_x_) << kBlockShift) + (s & ((1 << kBlockShift) - 1))) << Tile::kShift;
-      const int y0 = (((b / blocks_x_) << kBlockShift) + (s >> kBlockShift)) << Tile::kShift;
-      const Tile& tile = *pointer(i).get();
+      if (i + kPointersAhead < n) __builtin_prefetch(listed[i + kPointersAhead].ref);
+      if (i + kTilesAhead < n) __builtin_prefetch(listed[i + kTilesAhead].ref->get());
+      const int x0 = listed[i].x0, y0 = listed[i].y0;
+      const Tile& tile = *listed[i].ref->get();
       const double dx = std::max({0.0, x0 * res - x, x - (x0 * res + side)});
       const double dy = std::max({0.0, y0 * res - y, y - (y0 * res + side)});
       if (dx * dx + dy * dy > far2) {
@@ -417,10 +420,17 @@ class LocalMap {
     return ((ty & m) << kBlockShift) | (tx & m);
   }
   [[nodiscard]] int slot_of(int tile) const { return slot_of_xy(tile % tiles_x_, tile / tiles_x_); }
+  // the tile column and row of a block's first tile, and a slot's place in its block
+  [[nodiscard]] std::pair<int, int> block_xy(int block) const {
+    return {(block % blocks_x_) << kBlockShift, (block / blocks_x_) << kBlockShift};
+  }
+  [[nodiscard]] static std::pair<int, int> slot_xy(int slot) {
+    return {slot & ((1 << kBlockShift) - 1), slot >> kBlockShift};
+  }
   [[nodiscard]] int tile_index(int block, int slot) const {
-    const int tx = ((block % blocks_x_) << kBlockShift) + (slot & ((1 << kBlockShift) - 1));
-    const int ty = ((block / blocks_x_) << kBlockShift) + (slot >> kBlockShift);
-    return ty * tiles_x_ + tx;
+    const auto [bx, by] = block_xy(block);
+    const auto [sx, sy] = slot_xy(slot);
+    return (by + sy) * tiles_x_ + bx + sx;
   }
   Block& block(int b);
   // the index of the block holding tile (tx, ty)
