@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "agents/pull_terms.h"
+
 namespace swarmex::agents {
 
 namespace {
@@ -12,14 +14,12 @@ constexpr std::size_t kPullBatch = 256;
 // The terms of add_inverse_square for m points at (cx[j], cy[j]): the loop
 // vectorises only because this file is built without errno and trapping
 // maths, which change no value (with trapping maths GCC keeps its selects
-// as branches). It is built twice, for AVX2 (four terms at a time) and for
-// the x86-64 baseline, and the processor picks one at load time; both round
-// every operation alike (no FMA in either: -ffp-contract=off in
-// CMakeLists.txt), so both give the same bits. A point at the robot's
-// centre gives +0.0.
-__attribute__((target_clones("avx2", "default"))) void pull_terms(
-    double x, double y, const double* cx, const double* cy, std::size_t m, double q, double radius,
-    double* tx, double* ty) {
+// as branches). Both builds (agents/pull_terms.h) round every operation
+// alike (no FMA in either: -ffp-contract=off in CMakeLists.txt). A point at
+// the robot's centre gives +0.0.
+[[gnu::always_inline]] inline void pull_terms_body(double x, double y, const double* cx, const double* cy,
+                                                  std::size_t m, double q, double radius, double* tx,
+                                                  double* ty) {
   for (std::size_t j = 0; j < m; ++j) {
     const double dx = x - cx[j];
     const double dy = y - cy[j];
@@ -27,6 +27,15 @@ __attribute__((target_clones("avx2", "default"))) void pull_terms(
     const double s = inverse_square_scale(d2, q, radius);
     tx[j] = d2 > 0.0 ? s * dx : 0.0;
     ty[j] = d2 > 0.0 ? s * dy : 0.0;
+  }
+}
+
+void pull_terms(double x, double y, const double* cx, const double* cy, std::size_t m, double q, double radius,
+                double* tx, double* ty) {
+  if (detail::have_avx2()) {
+    detail::pull_terms_avx2(x, y, cx, cy, m, q, radius, tx, ty);
+  } else {
+    detail::pull_terms_baseline(x, y, cx, cy, m, q, radius, tx, ty);
   }
 }
 
@@ -48,6 +57,19 @@ void add_pulls(double x, double y, const double* cx, const double* cy, std::size
 }
 
 }  // namespace
+
+namespace detail {
+void pull_terms_baseline(double x, double y, const double* cx, const double* cy, std::size_t m, double q,
+                         double radius, double* tx, double* ty) {
+  pull_terms_body(x, y, cx, cy, m, q, radius, tx, ty);
+}
+__attribute__((target("avx2"))) void pull_terms_avx2(double x, double y, const double* cx, const double* cy,
+                                                     std::size_t m, double q, double radius, double* tx,
+                                                     double* ty) {
+  pull_terms_body(x, y, cx, cy, m, q, radius, tx, ty);
+}
+bool have_avx2() { return __builtin_cpu_supports("avx2"); }
+}  // namespace detail
 
 Eigen::Vector2d wall_force(const ControlInput& in, const ForceParams& p) {
   Eigen::Vector2d f = Eigen::Vector2d::Zero();

@@ -1,9 +1,14 @@
 #include "agents/controllers.h"
 
+#include <bit>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <numbers>
 #include <random>
+
+#include "agents/pull_terms.h"
 
 using namespace swarmex;
 using namespace swarmex::agents;
@@ -171,5 +176,41 @@ TEST_CASE("the frontier force, listed or walked, equals adding each cell's pull 
       CHECK(std::signbit(got.y()) == std::signbit(want.y()));
     }
     CHECK(a.norm() > 0.0);
+  }
+}
+
+TEST_CASE("the inverse-square terms built for AVX2 and for the baseline give the same bits",
+          "[controllers]") {
+  if (!detail::have_avx2()) {
+    WARN("this processor has no AVX2: only the baseline build of the terms can run here");
+    return;
+  }
+  // points at every scale around the robot: on it, inside the body radius,
+  // at the sensor's scale, far off, at a subnormal distance; both signs of q
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const double x = 3.21, y = -0.87;
+  std::vector<double> cx, cy;
+  for (const double scale : {0.0, 1e-160, 1e-9, 0.01, 0.06, 0.5, 2.0, 40.0, 1e6}) {
+    for (int k = 0; k < 251; ++k) {  // (not a multiple of four: the AVX2 loop's tail runs too)
+      cx.push_back(x + scale * unit(rng));
+      cy.push_back(y + scale * unit(rng));
+    }
+  }
+  cx.push_back(std::nextafter(x, 10.0));  // one ulp off in x only
+  cy.push_back(y);
+  const std::size_t n = cx.size();
+  for (const double q : {-1.0, 0.37, -2.5e-3}) {
+    std::vector<double> bx(n), by(n), ax(n), ay(n);
+    detail::pull_terms_baseline(x, y, cx.data(), cy.data(), n, q, 0.06, bx.data(), by.data());
+    detail::pull_terms_avx2(x, y, cx.data(), cy.data(), n, q, 0.06, ax.data(), ay.data());
+    std::size_t differ = 0, nonzero = 0;
+    for (std::size_t j = 0; j < n; ++j) {
+      differ += std::bit_cast<std::uint64_t>(ax[j]) != std::bit_cast<std::uint64_t>(bx[j]);
+      differ += std::bit_cast<std::uint64_t>(ay[j]) != std::bit_cast<std::uint64_t>(by[j]);
+      nonzero += bx[j] != 0.0;
+    }
+    CHECK(differ == 0);
+    CHECK(nonzero > n / 2);  // (the terms are not all trivially zero)
   }
 }
