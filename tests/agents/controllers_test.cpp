@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 #include <random>
+#include <utility>
 
 #include "agents/pull_terms.h"
 
@@ -185,32 +186,44 @@ TEST_CASE("the inverse-square terms built for AVX2 and for the baseline give the
     WARN("this processor has no AVX2: only the baseline build of the terms can run here");
     return;
   }
-  // points at every scale around the robot: on it, inside the body radius,
-  // at the sensor's scale, far off, at a subnormal distance; both signs of q
+  // points at every scale around the robot: on it, at a subnormal squared
+  // distance (from the origin, where such offsets are representable),
+  // inside the body radius, at the sensor's scale, far off; both signs of
+  // q; and batch lengths that leave each build's scalar tail to run
   std::mt19937_64 rng(17);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  const double x = 3.21, y = -0.87;
-  std::vector<double> cx, cy;
-  for (const double scale : {0.0, 1e-160, 1e-9, 0.01, 0.06, 0.5, 2.0, 40.0, 1e6}) {
-    for (int k = 0; k < 251; ++k) {  // (not a multiple of four: the AVX2 loop's tail runs too)
-      cx.push_back(x + scale * unit(rng));
-      cy.push_back(y + scale * unit(rng));
+  for (const auto& [x, y] : {std::pair{0.0, 0.0}, std::pair{3.21, -0.87}}) {
+    std::vector<double> cx, cy;
+    for (const double scale : {0.0, 1e-160, 1e-9, 0.01, 0.06, 0.5, 2.0, 40.0, 1e6}) {
+      for (int k = 0; k < 64; ++k) {
+        cx.push_back(x + scale * unit(rng));
+        cy.push_back(y + scale * unit(rng));
+      }
+    }
+    cx.push_back(std::nextafter(x, 10.0));  // one ulp off in x only
+    cy.push_back(y);
+    for (const double q : {-1.0, 0.37, -2.5e-3}) {
+      for (const std::size_t n : {std::size_t{1}, std::size_t{3}, std::size_t{5}, std::size_t{7}, std::size_t{255},
+                                  cx.size()}) {
+        std::vector<double> bx(n), by(n), ax(n), ay(n);
+        detail::pull_terms_baseline(x, y, cx.data(), cy.data(), n, q, 0.06, bx.data(), by.data());
+        detail::pull_terms_avx2(x, y, cx.data(), cy.data(), n, q, 0.06, ax.data(), ay.data());
+        std::size_t differ = 0;
+        for (std::size_t j = 0; j < n; ++j) {
+          differ += std::bit_cast<std::uint64_t>(ax[j]) != std::bit_cast<std::uint64_t>(bx[j]);
+          differ += std::bit_cast<std::uint64_t>(ay[j]) != std::bit_cast<std::uint64_t>(by[j]);
+        }
+        CHECK(differ == 0);
+      }
     }
   }
-  cx.push_back(std::nextafter(x, 10.0));  // one ulp off in x only
-  cy.push_back(y);
-  const std::size_t n = cx.size();
-  for (const double q : {-1.0, 0.37, -2.5e-3}) {
-    std::vector<double> bx(n), by(n), ax(n), ay(n);
-    detail::pull_terms_baseline(x, y, cx.data(), cy.data(), n, q, 0.06, bx.data(), by.data());
-    detail::pull_terms_avx2(x, y, cx.data(), cy.data(), n, q, 0.06, ax.data(), ay.data());
-    std::size_t differ = 0, nonzero = 0;
-    for (std::size_t j = 0; j < n; ++j) {
-      differ += std::bit_cast<std::uint64_t>(ax[j]) != std::bit_cast<std::uint64_t>(bx[j]);
-      differ += std::bit_cast<std::uint64_t>(ay[j]) != std::bit_cast<std::uint64_t>(by[j]);
-      nonzero += bx[j] != 0.0;
-    }
-    CHECK(differ == 0);
-    CHECK(nonzero > n / 2);  // (the terms are not all trivially zero)
-  }
+  // (the cases are not trivial: the subnormal ones give finite non-zero
+  // terms, and the points on the robot give +0.0)
+  const double tiny[] = {1e-160}, zero[] = {0.0};
+  double tx = 0.0, ty = 0.0;
+  detail::pull_terms_baseline(0.0, 0.0, tiny, tiny, 1, -1.0, 0.06, &tx, &ty);
+  CHECK(std::isfinite(tx));
+  CHECK(tx != 0.0);
+  detail::pull_terms_baseline(0.0, 0.0, zero, zero, 1, -1.0, 0.06, &tx, &ty);
+  CHECK(std::bit_cast<std::uint64_t>(tx) == 0);
 }
