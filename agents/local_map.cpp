@@ -413,9 +413,7 @@ void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellC
     }
 #endif
     if (changes != nullptr && gains_walls(old.get(), *next.get())) {
-      const auto [bx, by] = block_xy(b);
-      const auto [sx, sy] = slot_xy(s);
-      const int x0 = (bx + sx) << Tile::kShift, y0 = (by + sy) << Tile::kShift;
+      const auto [x0, y0] = first_cell(block_xy(b), s);
       for (int row = 0; row < Tile::kSize; ++row) {
         const std::uint64_t was = old ? old->rows[row] : 0;
         for (std::uint64_t l = wall_lanes(next->rows[row]) & ~wall_lanes(was); l != 0; l &= l - 1) {

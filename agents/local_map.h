@@ -180,12 +180,12 @@ class LocalMap {
       if (bi + kMasksAhead < blocks) __builtin_prefetch(blocks_[block_list_[bi + kMasksAhead]]->frontier_mask);
       const int b = block_list_[bi];
       const Block& blk = *blocks_[b];
-      const auto [bx, by] = block_xy(b);
+      const std::pair<int, int> origin = block_xy(b);
       for (int w = 0; w < kBlockTiles / 64; ++w) {
         for (std::uint64_t m = blk.frontier_mask[w]; m != 0; m &= m - 1) {
           const int slot = w * 64 + std::countr_zero(m);
-          const auto [sx, sy] = slot_xy(slot);
-          listed.push_back({&blk.tiles[slot], (bx + sx) << Tile::kShift, (by + sy) << Tile::kShift});
+          const auto [x0, y0] = first_cell(origin, slot);
+          listed.push_back({&blk.tiles[slot], x0, y0});
         }
       }
     }
@@ -426,6 +426,11 @@ class LocalMap {
   }
   [[nodiscard]] static std::pair<int, int> slot_xy(int slot) {
     return {slot & ((1 << kBlockShift) - 1), slot >> kBlockShift};
+  }
+  // the first cell of the tile at `slot` of the block whose first tile is `origin` (block_xy)
+  [[nodiscard]] static std::pair<int, int> first_cell(std::pair<int, int> origin, int slot) {
+    const auto [sx, sy] = slot_xy(slot);
+    return {(origin.first + sx) << Tile::kShift, (origin.second + sy) << Tile::kShift};
   }
   [[nodiscard]] int tile_index(int block, int slot) const {
     const auto [bx, by] = block_xy(block);
