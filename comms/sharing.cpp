@@ -9,6 +9,8 @@
 #include <tbb/parallel_for.h>
 #include <xxhash.h>
 
+#include "engine/parallel.h"
+
 namespace swarmex::comms {
 
 thread_local std::vector<RangeSharing::Offer> RangeSharing::offers_;
@@ -125,8 +127,18 @@ void RangeSharing::count_all(tbb::enumerable_thread_specific<std::vector<const T
       e.first = t;
       ++e.second;
     }
-    for (const auto& [t, n] : table) {
-      if (t == nullptr) continue;
+    // (a locked add lets no other load or store past it, so each count's
+    // cache line, which the other threads' receivers often hold too, would
+    // be waited for one after another: they are fetched for writing ahead)
+    std::size_t used = 0;
+    for (const auto& e : table) {
+      if (e.first != nullptr) table[used++] = e;
+    }
+    constexpr std::size_t kAhead = 8;
+    for (std::size_t k = 0; k < std::min(used, kAhead); ++k) prefetch_for_write(&table[k].first->refs);
+    for (std::size_t k = 0; k < used; ++k) {
+      if (k + kAhead < used) prefetch_for_write(&table[k + kAhead].first->refs);
+      const auto [t, n] = table[k];
       if (sign > 0) add_references(t, n);
       else drop_references(t, n);
     }

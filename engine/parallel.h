@@ -39,6 +39,19 @@ inline void cpu_relax() {
 #endif
 }
 
+/// Fetches the cache line at `p` to be written soon (PREFETCHW, where the
+/// processor has it; else nothing): for a locked add, which lets no later
+/// load or store start before it, so that the adds of a loop do not wait
+/// for their lines one after another.
+inline void prefetch_for_write(const void* p) {
+#if defined(__x86_64__) || defined(__i386__)
+  static const bool have = __builtin_cpu_supports("prfchw") != 0;
+  if (have) asm volatile("prefetchw %0" : : "m"(*static_cast<const char*>(p)));
+#else
+  __builtin_prefetch(p, 1);
+#endif
+}
+
 /// Waits for a result spun before the thread gives its core up.
 inline constexpr int kSpinsBeforeYield = 4096;  // (a pause is tens of cycles)
 
