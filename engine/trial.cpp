@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -73,6 +72,14 @@ struct State {
   std::vector<comms::ShareStats> share;           // (robots)
   std::vector<LocalMap> maps;          // (robots), or one map shared by all (global)
   std::vector<int> due;
+  // (due robots) a step's counts, each due robot's in its own slot, summed
+  // after the loop: one atomic sum would move its cache line between the
+  // cores for every robot, and a locked add waits for it
+  struct Tally {
+    std::int64_t cells = 0;    // cells its scan traversed
+    std::int64_t covered = 0;  // its map's changes' change in the swarm's coverage
+  };
+  std::vector<Tally> tally;
   std::vector<std::uint8_t> scratch_stalled;
   SpatialIndex index;
 
@@ -308,7 +315,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     // little later, from one buffer a due slot, reused every step
     if (sharing == SharingMode::global && s.slot_scans.size() < s.due.size()) s.slot_scans.resize(s.due.size());
     auto scan_of = [&](int d) -> Scan& { return sharing == SharingMode::global ? s.slot_scans[d] : t_scan_; };
-    std::atomic<std::int64_t> cells_traversed{0};
+    s.tally.assign(s.due.size(), {});
     auto sense = [&](int d) {
       const int i = s.due[d];
       const RandomStream noise(seed, i, Purpose::range_noise);
@@ -317,7 +324,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       sensors::scan(world.sensor, world.grid, bodies, i, {s.x[i], s.y[i], s.theta[i]}, noise,
                     drop, static_cast<std::uint64_t>(k), out, s.neighbours[i]);
       s.neighbour_r[i] = sensors::body_reach_m(world.sensor, bodies);  // the sensor's query
-      cells_traversed.fetch_add(static_cast<std::int64_t>(out.cells.size()), std::memory_order_relaxed);
+      s.tally[d].cells = static_cast<std::int64_t>(out.cells.size());
       // the readings stay for control
       const std::size_t at = static_cast<std::size_t>(i) * s.beams;
       std::copy(out.range_m.begin(), out.range_m.end(), s.range_m.begin() + at);
@@ -386,12 +393,11 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     // robots where no other map's changes can come later (not with the
     // global map: its changes are spread over every robot's list, and a
     // map's changes must come in their order)
-    std::atomic<std::int64_t> newly_covered{0};
     auto observe = [&](int d) {
       const int i = s.due[d];
       std::int64_t delta = 0;
       for (const CellChange& c : s.changes[i]) delta += coverage_count.update(c);
-      newly_covered.fetch_add(delta, std::memory_order_relaxed);
+      s.tally[d].covered += delta;
       if (s.changes[i].capacity() > kBufferKeep) std::vector<CellChange>().swap(s.changes[i]);
     };
 
@@ -452,8 +458,10 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     if (sharing == SharingMode::global) {
       for (int d = 0; d < nd; ++d) observe(d);
     }
-    coverage_count.add_covered(newly_covered.load());
-    prof.cells_traversed += cells_traversed.load();
+    for (const State::Tally& t : s.tally) {
+      coverage_count.add_covered(t.covered);
+      prof.cells_traversed += t.cells;
+    }
     prof.scans += nd;
     const std::int64_t covered = coverage_count.covered();
     const double coverage = static_cast<double>(covered) / reach_free;
