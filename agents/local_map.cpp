@@ -98,10 +98,10 @@ LocalMap::Block& LocalMap::block(int b) {
   return *blocks_[b];
 }
 
-void LocalMap::note_tile(int b, int slot) {
+void LocalMap::note_tile(int b, int slot, std::uint32_t mark) {
   Block& blk = *blocks_[b];
   const Tile& t = *blk.tiles[slot].get();
-  if (change_log_keep_ != kNoChangeLog) log_change(b, slot);
+  if (change_log_keep_ != kNoChangeLog) log_change(b, slot, mark);
   blk.version[slot] = version_;
   blk.max_version = version_;
   const std::uint64_t bit = std::uint64_t{1} << (slot & 63);
@@ -116,7 +116,7 @@ void LocalMap::note_tile(int b, int slot) {
   }
 }
 
-void LocalMap::log_change(int b, int slot) {
+void LocalMap::log_change(int b, int slot, std::uint32_t mark) {
   Block& blk = *blocks_[b];
   const Tile* t = blk.tiles[slot].get();
   if (blk.version[slot] == version_) {
@@ -148,7 +148,7 @@ void LocalMap::log_change(int b, int slot) {
   }
   change_log_.push_back({version_, make_key(b, slot), t});
   blk.log_at[slot] = static_cast<std::uint32_t>(change_log_.size());
-  blk.log_mark[slot] = install_mark_;
+  blk.log_mark[slot] = mark;
 }
 
 void LocalMap::trim_change_log() {
@@ -172,20 +172,20 @@ void LocalMap::trim_change_log() {
   }
 }
 
-void LocalMap::note_drop(int tile) {
-  if (!drop_log_.empty() && drop_log_.back().version == version_ && drop_log_.back().tile == tile) return;
-  drop_log_.push_back({version_, tile});
+void LocalMap::note_drop(int key) {
+  if (!drop_log_.empty() && drop_log_.back().version == version_ && drop_log_.back().key == key) return;
+  drop_log_.push_back({version_, key});
   if (drop_log_.size() <= 2 * drop_log_compacted_ + 256) return;
   // only each tile's latest drop is ever needed
-  std::vector<TileStamp> latest = drop_log_;
-  std::sort(latest.begin(), latest.end(), [](const TileStamp& a, const TileStamp& b) {
-    return a.tile != b.tile ? a.tile < b.tile : a.version > b.version;
+  std::vector<DropStamp> latest = drop_log_;
+  std::sort(latest.begin(), latest.end(), [](const DropStamp& a, const DropStamp& b) {
+    return a.key != b.key ? a.key < b.key : a.version > b.version;
   });
   latest.erase(std::unique(latest.begin(), latest.end(),
-                           [](const TileStamp& a, const TileStamp& b) { return a.tile == b.tile; }),
+                           [](const DropStamp& a, const DropStamp& b) { return a.key == b.key; }),
                latest.end());
-  std::sort(latest.begin(), latest.end(), [](const TileStamp& a, const TileStamp& b) {
-    return a.version != b.version ? a.version < b.version : a.tile < b.tile;
+  std::sort(latest.begin(), latest.end(), [](const DropStamp& a, const DropStamp& b) {
+    return a.version != b.version ? a.version < b.version : a.key < b.key;
   });
   drop_log_ = std::move(latest);
   drop_log_compacted_ = drop_log_.size();
@@ -214,7 +214,7 @@ class LocalMap::Writer {
     if (tile_ == nullptr) make_writable();
     tile_->set(ix & (Tile::kSize - 1), iy & (Tile::kSize - 1), value);
     tile_->count_change(ix & (Tile::kSize - 1), iy & (Tile::kSize - 1), before, value);
-    if (value < before) m_.note_drop(ty_ * m_.tiles_x_ + tx_);
+    if (value < before) m_.note_drop(make_key(b_, slot_));
     if (changes_ != nullptr) changes_->push_back({m_.geometry_.index(ix, iy), before, value});
   }
 
@@ -384,11 +384,8 @@ void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellC
   ++version_;
   const bool record = round != 0 && change_log_keep_ != kNoChangeLog;
   InstallRecord rec;
-  if (record && records_.full()) {  // the oldest goes, and lends its words
-    rec.bits = std::move(records_.front().bits);
-    rec.bits.clear();
-    records_.pop_front();
-  }
+  rec.bits = std::move(spare_bits_);  // (a record dropped before lends its words)
+  rec.bits.clear();
   rec.round = round;
   bool whole = true;  // every entry of the install is in the record
   for (std::size_t k = 0; k < count; ++k) {
@@ -428,9 +425,7 @@ void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellC
       replaced->push_back(next.get());  // (then released: a failed push drops it as usual)
       static_cast<void>(next.release());
     }
-    install_mark_ = record ? u.mark : 0;
-    note_tile(b, s);
-    install_mark_ = 0;
+    note_tile(b, s, record ? u.mark : 0);
     whole = whole && (u.mark != 0 || !record);
     if (record && u.mark != 0) {
       if (rec.live == 0) rec.log_begin = log_base_ + change_log_.size() - 1;  // (after any trim)
@@ -442,7 +437,13 @@ void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellC
     }
   }
   if (rec.live > 0 && whole) {
+    if (records_.full()) {  // the oldest goes
+      spare_bits_ = std::move(records_.front().bits);
+      records_.pop_front();
+    }
     records_.push_back(std::move(rec));
+  } else {
+    spare_bits_ = std::move(rec.bits);
   }
 }
 
@@ -462,8 +463,9 @@ double LocalMap::memory_bytes() const {
                                      block_list_.capacity() * sizeof(int) +
                                      block_list_.size() * sizeof(Block) +
                                      change_log_.capacity() * sizeof(LogEntry) +
-                                     drop_log_.capacity() * sizeof(TileStamp));
+                                     drop_log_.capacity() * sizeof(DropStamp));
   for (const InstallRecord& r : records_) bytes += static_cast<double>(r.bits.capacity() * sizeof(std::uint64_t));
+  bytes += static_cast<double>(spare_bits_.capacity() * sizeof(std::uint64_t));
   for_each_tile([&](int, const Tile& t) {
     bytes += static_cast<double>(sizeof(Tile)) / std::max(1, t.refs.load(std::memory_order_relaxed));
   });

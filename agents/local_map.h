@@ -372,13 +372,13 @@ class LocalMap {
     const Block* b = blocks_[key_block(key)].get();
     return b != nullptr && b->version[key_slot(key)] > version;
   }
-  /// Calls f(tile index) for every tile where a cell fell (WALL freed by a
+  /// Calls f(tile key) for every tile where a cell fell (WALL freed by a
   /// scan) after `version`: there a receiver may know less than a sender it
   /// already merged. A tile may come more than once.
   template <class F>
   void for_each_tile_dropped_since(std::uint32_t version, F&& f) const {
     for (auto it = drop_log_.rbegin(); it != drop_log_.rend() && it->version > version; ++it) {
-      f(it->tile);
+      f(it->key);
     }
   }
 
@@ -396,9 +396,9 @@ class LocalMap {
     std::uint32_t log_at[kBlockTiles] = {};  // 1 + the index of each tile's change log entry, 0 if none
     std::uint32_t log_mark[kBlockTiles] = {};  // (log_at's entry) 1 + the number of an install's tile, else 0
   };
-  struct TileStamp {
+  struct DropStamp {
     std::uint32_t version;
-    std::int32_t tile;
+    std::int32_t key;  // the tile's (key_of)
   };
   // a tile's change, with the tile as it is now: so a sender's changes
   // are read from its log alone, without its blocks
@@ -453,12 +453,13 @@ class LocalMap {
     return b != nullptr && ((b->complete_mask[s >> 6] >> (s & 63)) & 1u) != 0;
   }
   // bookkeeping after tile `slot` of block `b` changed: version stamps, the
-  // change log, the block's frontier and complete masks
-  void note_tile(int b, int slot);
+  // change log, the block's frontier and complete masks; `mark`, an
+  // install's record's number for the tile's content (InstallRecord), or 0
+  void note_tile(int b, int slot, std::uint32_t mark = 0);
   // (from note_tile, before the tile's version stamp is set)
-  void log_change(int b, int slot);
+  void log_change(int b, int slot, std::uint32_t mark);
   void trim_change_log();
-  void note_drop(int tile);
+  void note_drop(int key);
 
   GridGeometry geometry_;
   const std::uint16_t* free_cells_ = nullptr;  // (tiles) ground-truth free cells, when tracking
@@ -471,12 +472,12 @@ class LocalMap {
   // recent tile changes, ascending version (whole versions), each tile's
   // latest with the tile it holds
   std::vector<LogEntry> change_log_;
-  std::uint32_t install_mark_ = 0;       // (install) the update's, while it is logged
   Records records_;
+  std::vector<std::uint64_t> spare_bits_;  // (install) the words of the last record dropped, for the next
   std::uint64_t log_base_ = 0;  // the position of change_log_[0] among every change logged
   std::size_t change_log_keep_ = kChangeLogKeep;
   bool fetch_ahead_ = true;
-  std::vector<TileStamp> drop_log_;  // ascending version
+  std::vector<DropStamp> drop_log_;  // ascending version
   std::size_t drop_log_compacted_ = 0;
 };
 

@@ -250,7 +250,7 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
       });
     }
     dropped.clear();
-    mine.for_each_tile_dropped_since(contact.receiver_version, [&](int t) { dropped.push_back(mine.key_of(t)); });
+    mine.for_each_tile_dropped_since(contact.receiver_version, [&](int key) { dropped.push_back(key); });
     std::sort(dropped.begin(), dropped.end());
     dropped.erase(std::unique(dropped.begin(), dropped.end()), dropped.end());
     for (int key : dropped) {

@@ -381,3 +381,26 @@ TEST_CASE("the change log gives each tile changed since a cursor once, as the ma
   if (keep == 4) CHECK(fallbacks > 0);
   for (int t = 0; t < map.tile_count(); ++t) CHECK(map.index_of(map.key_of(t)) == t);
 }
+
+TEST_CASE("an install whose own record is not kept leaves the records before it", "[local_map][records]") {
+  const GridGeometry geo{560, 140, 0.02};  // 18 x 5 tiles
+  LocalMap map(geo);
+  // a new tile (one FREE cell) at `tile`, numbered `mark` in sharing round `round`
+  auto install_new = [&](int tile, std::uint32_t mark, std::uint32_t round) {
+    TileRef t = TileRef::make();
+    t.writable().set(0, 0, kFree);
+    t.writable().recount();
+    std::vector<TileUpdate> ups;
+    ups.emplace_back(map.key_of(tile), std::move(t), nullptr, mark);
+    map.install(ups.data(), ups.size(), nullptr, nullptr, round);
+  };
+  std::uint32_t round = 0;
+  for (std::size_t k = 0; k < LocalMap::kKeepRecords; ++k) install_new(static_cast<int>(k), 1, ++round);
+  REQUIRE(map.install_records() == LocalMap::kKeepRecords);
+  install_new(40, 0, ++round);  // not numbered: the install makes no record
+  CHECK(map.install_records() == LocalMap::kKeepRecords);
+  install_new(41, 1, ++round);  // the oldest record goes for this one's
+  CHECK(map.install_records() == LocalMap::kKeepRecords);
+  install_new(42, 1, 0);  // outside a round: no record either
+  CHECK(map.install_records() == LocalMap::kKeepRecords);
+}
