@@ -318,6 +318,18 @@ bool gains_walls(const Tile* old, const Tile& next) {
 
 }  // namespace
 
+void LocalMap::append_new_walls(int key, const Tile* old, const Tile& next, std::vector<CellChange>& changes) const {
+  if (!gains_walls(old, next)) return;
+  const auto [x0, y0] = first_cell(block_xy(key_block(key)), key_slot(key));
+  for (int row = 0; row < Tile::kSize; ++row) {
+    const std::uint64_t was = old != nullptr ? old->rows[row] : 0;
+    for (std::uint64_t l = wall_lanes(next.rows[row]) & ~wall_lanes(was); l != 0; l &= l - 1) {
+      const int col = std::countr_zero(l) / 2;
+      changes.push_back({geometry_.index(x0 + col, y0 + row), static_cast<std::uint8_t>((was >> (2 * col)) & 3u), kWall});
+    }
+  }
+}
+
 void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
   ++version_;
   Writer w(*this, changes);
@@ -409,17 +421,7 @@ void LocalMap::install(TileUpdate* updates, std::size_t count, std::vector<CellC
       assert(!old || join_rows(old->rows[row], next->rows[row]) == next->rows[row]);
     }
 #endif
-    if (changes != nullptr && gains_walls(old.get(), *next.get())) {
-      const auto [x0, y0] = first_cell(block_xy(b), s);
-      for (int row = 0; row < Tile::kSize; ++row) {
-        const std::uint64_t was = old ? old->rows[row] : 0;
-        for (std::uint64_t l = wall_lanes(next->rows[row]) & ~wall_lanes(was); l != 0; l &= l - 1) {
-          const int col = std::countr_zero(l) / 2;
-          changes->push_back({geometry_.index(x0 + col, y0 + row),
-                              static_cast<std::uint8_t>((was >> (2 * col)) & 3u), kWall});
-        }
-      }
-    }
+    if (changes != nullptr) append_new_walls(u.key, old.get(), *next.get(), *changes);
     std::swap(old, next);  // (next now holds the tile replaced)
     if (replaced != nullptr && next) {
       replaced->push_back(next.get());  // (then released: a failed push drops it as usual)

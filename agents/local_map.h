@@ -115,6 +115,11 @@ class LocalMap {
   void install(TileUpdate* updates, std::size_t count, std::vector<CellChange>* changes,
                std::vector<const Tile*>* replaced = nullptr, std::uint32_t round = 0);
 
+  /// Appends to `changes` the cells of the tile with key `key` that are WALL
+  /// in `next` and not in `old` (null: all UNKNOWN), as install tells them
+  /// when `next` replaces `old`.
+  void append_new_walls(int key, const Tile* old, const Tile& next, std::vector<CellChange>& changes) const;
+
   /// Joins all of `other` into this map (install's rules for `changes`).
   void join(const LocalMap& other, std::vector<CellChange>* changes);
 

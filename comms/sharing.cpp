@@ -82,9 +82,9 @@ void RangeSharing::end_collect() {
   phase_ = Phase::installing;
 }
 
-void RangeSharing::install(LocalMap& map, std::vector<TileUpdate>& updates, std::vector<CellChange>* changes) {
+void RangeSharing::install(LocalMap& map, std::vector<TileUpdate>& updates) {
   assert(phase_ == Phase::installing);
-  map.install(updates.data(), updates.size(), changes, &replaced_.local(), numbering_ ? round_no_ : 0);
+  map.install(updates.data(), updates.size(), nullptr, &replaced_.local(), numbering_ ? round_no_ : 0);
 }
 
 void RangeSharing::end_round() {
@@ -199,7 +199,8 @@ RangeSharing::Contact& RangeSharing::contact_of(std::vector<Contact>& seen, std:
 }
 
 void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const int* neighbours,
-                           int count, std::vector<TileUpdate>& out, ShareStats& stats) {
+                           int count, std::vector<TileUpdate>& out, ShareStats& stats,
+                           std::vector<CellChange>* changes) {
   auto& seen = last_seen_[self];
   auto& offers = offers_;
   std::vector<int>& dropped = dropped_;
@@ -315,6 +316,7 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
   std::uint64_t handed = 0;
   for (Group& g : groups_) {
     if (g.best == g.had) continue;
+    if (changes != nullptr) mine.append_new_walls(g.key, g.had, *g.best, *changes);
     // a tile made here is pooled (it is finished, so others may share it
     // from now on); one borrowed is someone's already, which other
     // receivers borrow alike

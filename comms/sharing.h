@@ -59,7 +59,7 @@ class RangeSharing {
   /// round pool nothing and count at once (install with LocalMap::install).
   void begin_round();
   void end_collect();
-  void install(LocalMap& map, std::vector<TileUpdate>& updates, std::vector<CellChange>* changes);
+  void install(LocalMap& map, std::vector<TileUpdate>& updates);
   void end_round();
 
   /// For receiver `self`, appends to `out` the new content of every tile
@@ -71,8 +71,11 @@ class RangeSharing {
   /// every `out` of the round (a tile lent to one receiver may be held by
   /// another's `out` alone, and each lent tile's count is taken up only by
   /// its install); outside a round with LocalMap::install.
+  /// With `changes`, it also appends there the cells that installing `out`
+  /// will make WALL (LocalMap::install's `changes`, which the round's
+  /// install() does not tell): here the tiles are still in the caches.
   void collect(int self, const std::vector<LocalMap>& maps, const int* neighbours, int count,
-               std::vector<TileUpdate>& out, ShareStats& stats);
+               std::vector<TileUpdate>& out, ShareStats& stats, std::vector<CellChange>* changes = nullptr);
 
  private:
   struct Contact {

@@ -427,14 +427,14 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
         s.index.within(s.x[i], s.y[i], spec.sharing_range_m, i, s.x.data(), s.y.data(),
                        s.neighbours[i]);
         s.neighbour_r[i] = spec.sharing_range_m;
-        range_sharing.collect(i, s.maps, s.neighbours[i].data(),
-                              static_cast<int>(s.neighbours[i].size()), s.shared[i], s.share[i]);
+        range_sharing.collect(i, s.maps, s.neighbours[i].data(), static_cast<int>(s.neighbours[i].size()),
+                              s.shared[i], s.share[i], &s.changes[i]);
       });
       range_sharing.end_collect();
       lap(kShare);
       auto install = [&](int d) {
         const int i = s.due[d];
-        range_sharing.install(s.maps[i], s.shared[i], &s.changes[i]);
+        range_sharing.install(s.maps[i], s.shared[i]);
         s.shared[i].clear();
         // a first contact can copy a whole map: do not keep that much buffer
         if (s.shared[i].capacity() > kBufferKeep) std::vector<TileUpdate>().swap(s.shared[i]);

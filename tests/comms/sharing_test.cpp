@@ -1,5 +1,7 @@
 #include "comms/sharing.h"
 
+#include <algorithm>
+#include <array>
 #include <catch2/catch.hpp>
 #include <map>
 #include <random>
@@ -88,7 +90,7 @@ TEST_CASE("delta sharing equals the dense full-map join on random histories", "[
     }
     if (rounds) {
       sharing.end_collect();
-      for (int i = 0; i < robots; ++i) sharing.install(maps[i], inbox[i], nullptr);
+      for (int i = 0; i < robots; ++i) sharing.install(maps[i], inbox[i]);
       sharing.end_round();
     } else {
       for (int i = 0; i < robots; ++i) maps[i].install(inbox[i].data(), inbox[i].size(), nullptr);
@@ -128,7 +130,7 @@ TEST_CASE("receivers that join a tile alike in one round hold one tile object", 
   for (int i : {2, 3}) sharing.collect(i, maps, both, 2, inbox[i], stats[i]);
   if (pooled) {
     sharing.end_collect();
-    for (int i : {2, 3}) sharing.install(maps[i], inbox[i], nullptr);
+    for (int i : {2, 3}) sharing.install(maps[i], inbox[i]);
     sharing.end_round();
   } else {
     for (int i : {2, 3}) maps[i].install(inbox[i].data(), inbox[i].size(), nullptr);
@@ -165,7 +167,7 @@ TEST_CASE("receivers collecting at once on many threads pool one tile object eac
   });
   sharing.end_collect();
   with_threads(8, [&] {
-    for_each_index(receivers, 1, [&](int k) { sharing.install(maps[2 + k], inbox[2 + k], nullptr); });
+    for_each_index(receivers, 1, [&](int k) { sharing.install(maps[2 + k], inbox[2 + k]); });
   });
   sharing.end_round();
   LocalMap dense_join(geo);
@@ -191,7 +193,7 @@ TEST_CASE("receivers that take their neighbours' install records get what readin
   std::vector<std::vector<std::uint8_t>> dense(robots, std::vector<std::uint8_t>(geo.cell_count(), 0));
   comms::RangeSharing rounds(robots), log(robots);
   std::vector<comms::ShareStats> stats_rounds(robots), stats_log(robots);
-  long taken = 0;
+  long taken = 0, new_walls = 0;
   for (int step = 0; step < 200; ++step) {
     for (int i = 0; i < robots; ++i) {
       if (rng() % 2 != 0) continue;
@@ -200,28 +202,49 @@ TEST_CASE("receivers that take their neighbours' install records get what readin
       scan_randomly(again, geo, by_log[i], dense[i]);
     }
     std::vector<std::vector<TileUpdate>> inbox_rounds(robots), inbox_log(robots);
+    // the cells that the merge makes WALL, as the round's collect tells
+    // them and as an install outside a round does
+    std::vector<std::vector<CellChange>> walls_rounds(robots), walls_log(robots);
+    std::vector<std::vector<std::uint8_t>> before(robots);
     rounds.begin_round();
     for (int i = 0; i < robots; ++i) {
       std::vector<int> nb;
       for (int j = 0; j < robots; ++j) {
         if (j != i && rng() % (1 + (i + j) % 20) == 0) nb.push_back(j);
       }
-      rounds.collect(i, in_rounds, nb.data(), static_cast<int>(nb.size()), inbox_rounds[i], stats_rounds[i]);
+      rounds.collect(i, in_rounds, nb.data(), static_cast<int>(nb.size()), inbox_rounds[i], stats_rounds[i],
+                     &walls_rounds[i]);
       log.collect(i, by_log, nb.data(), static_cast<int>(nb.size()), inbox_log[i], stats_log[i]);
     }
     rounds.end_collect();
     for (int i = 0; i < robots; ++i) {
-      rounds.install(in_rounds[i], inbox_rounds[i], nullptr);
-      by_log[i].install(inbox_log[i].data(), inbox_log[i].size(), nullptr);
+      before[i] = in_rounds[i].dense();
+      rounds.install(in_rounds[i], inbox_rounds[i]);
+      by_log[i].install(inbox_log[i].data(), inbox_log[i].size(), &walls_log[i]);
     }
     rounds.end_round();
+    auto by_cell = [](std::vector<CellChange> v) {
+      std::sort(v.begin(), v.end(), [](const CellChange& a, const CellChange& b) { return a.cell < b.cell; });
+      std::vector<std::array<int, 3>> out;
+      for (const CellChange& c : v) out.push_back({c.cell, c.before, c.after});
+      return out;
+    };
     for (int i = 0; i < robots; ++i) {
-      REQUIRE(in_rounds[i].dense() == by_log[i].dense());
+      const std::vector<std::uint8_t> after = in_rounds[i].dense();
+      std::vector<std::array<int, 3>> want;
+      for (int c = 0; c < geo.cell_count(); ++c) {
+        if (after[c] == kWall && before[i][c] != kWall) want.push_back({c, before[i][c], kWall});
+      }
+      REQUIRE(by_cell(walls_rounds[i]) == want);
+      REQUIRE(by_cell(walls_log[i]) == want);
+      new_walls += static_cast<long>(want.size());
+      REQUIRE(after == by_log[i].dense());
       REQUIRE(stats_rounds[i].bytes == stats_log[i].bytes);
       REQUIRE(stats_rounds[i].messages == stats_log[i].messages);
     }
     check_reference_counts(in_rounds);
     for (const LocalMap& m : in_rounds) taken += static_cast<long>(m.install_records());
   }
-  CHECK(taken > 0);  // (installs were recorded)
+  CHECK(taken > 0);      // (installs were recorded)
+  CHECK(new_walls > 0);  // (and merges made walls)
 }
