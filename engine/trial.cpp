@@ -420,6 +420,11 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     // share: receivers join what their neighbours knew at the phase's start
     // (so every collect ends before the first install); then control
     if (sharing == SharingMode::range) {
+      // a merge's changes are the cells it makes WALL, which matter to the
+      // coverage only on reachable cells; an exact sensor marks WALL only
+      // where the ground truth has a wall, so then no merge makes any
+      // reachable cell WALL and its changes are not asked for
+      const bool merge_walls = !world.sensor.exact();
       range_sharing.begin_round();
       for_each_index(nd, grain, [&](int d) {
         const int i = s.due[d];
@@ -428,7 +433,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
                        s.neighbours[i]);
         s.neighbour_r[i] = spec.sharing_range_m;
         range_sharing.collect(i, s.maps, s.neighbours[i].data(), static_cast<int>(s.neighbours[i].size()),
-                              s.shared[i], s.share[i], &s.changes[i]);
+                              s.shared[i], s.share[i], merge_walls ? &s.changes[i] : nullptr);
       });
       range_sharing.end_collect();
       lap(kShare);

@@ -190,3 +190,27 @@ TEST_CASE("the profile gives every phase its time, fused loops included, within 
     CHECK(sum <= r.wall_seconds * 1.0001 + 1e-6);
   }
 }
+
+TEST_CASE("the coverage a trial counts step by step is that of its robots' joined map at the end",
+          "[trial][metrics]") {
+  // with range sharing the merges' new walls are counted only where a noisy
+  // sensor can put a wall on a reachable cell; every mode, exact and noisy
+  for (const char* mode : {"none", "range", "global"}) {
+    for (const char* noise : {"0.0", "0.03"}) {
+      INFO("sharing " << mode << ", noise " << noise);
+      const World w = world_of({"map=caves", "world_size_m=6", "robots=12", "time_limit_s=40",
+                                "stop.when_explored=false", std::string("sharing.mode=") + mode,
+                                "sharing.range_m=1.5", std::string("sensor.noise_sigma_m=") + noise});
+      const TrialResult r = run_trial(w, 5);
+      std::int64_t covered = 0, walls_on_reachable = 0;
+      for (std::size_t c = 0; c < r.combined_map.size(); ++c) {
+        if (!w.reachable[c]) continue;
+        covered += r.combined_map[c] == kFree || r.combined_map[c] == kFrontier;
+        walls_on_reachable += r.combined_map[c] == kWall;
+      }
+      CHECK(std::llround(r.coverage.back() * static_cast<double>(w.reachable_free)) == covered);
+      // (noise does put walls on reachable cells, and an exact sensor does not)
+      CHECK((walls_on_reachable > 0) == (std::string(noise) != "0.0"));
+    }
+  }
+}
