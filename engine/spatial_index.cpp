@@ -20,17 +20,38 @@ void SpatialIndex::build(const double* x, const double* y, int n, double cell_m,
   }
   for (std::size_t b = 1; b < start_.size(); ++b) start_[b] += start_[b - 1];
   ids_.resize(n);
+  xs_.resize(n);
+  ys_.resize(n);
   std::vector<int> fill(start_.begin(), start_.end() - 1);
-  for (int i = 0; i < n; ++i) ids_[fill[bucket_of_[i]]++] = i;
+  for (int i = 0; i < n; ++i) {
+    const int k = fill[bucket_of_[i]]++;
+    ids_[k] = i;
+    xs_[k] = x[i];
+    ys_[k] = y[i];
+  }
 }
 
-void SpatialIndex::within(double x, double y, double r, int self, const double* px,
-                          const double* py, std::vector<int>& out) const {
-  out.clear();
+void SpatialIndex::within(double x, double y, double r, int self, std::vector<int>& out) const {
   const double r2 = r * r;
-  for_each_candidate(x, y, r, [&](int j) {
-    if (j != self && near(x, y, r2, px[j], py[j])) out.push_back(j);
-  });
+  const int bx0 = bucket(x - r, nx_), bx1 = bucket(x + r, nx_);
+  const int by0 = bucket(y - r, ny_), by1 = bucket(y + r, ny_);
+  // a row of buckets is one run of points; each candidate is written and
+  // kept by its test, without a branch on it (which half the candidates
+  // pass, in no pattern)
+  std::size_t candidates = 0;
+  for (int by = by0; by <= by1; ++by) {
+    candidates += static_cast<std::size_t>(start_[by * nx_ + bx1 + 1] - start_[by * nx_ + bx0]);
+  }
+  out.resize(candidates);
+  std::size_t kept = 0;
+  for (int by = by0; by <= by1; ++by) {
+    const int k1 = start_[by * nx_ + bx1 + 1];
+    for (int k = start_[by * nx_ + bx0]; k < k1; ++k) {
+      out[kept] = ids_[k];
+      kept += static_cast<std::size_t>((ids_[k] != self) & near(x, y, r2, xs_[k], ys_[k]));
+    }
+  }
+  out.resize(kept);
   sort_ids(out);
 }
 

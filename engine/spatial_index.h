@@ -32,9 +32,9 @@ class SpatialIndex {
     }
   }
 
-  /// Ids of the points strictly within r of (x, y), excluding `self`, in id order.
-  void within(double x, double y, double r, int self, const double* px, const double* py,
-              std::vector<int>& out) const;
+  /// Ids of the points strictly within r of (x, y), excluding `self`, in id
+  /// order, the points where they were at build().
+  void within(double x, double y, double r, int self, std::vector<int>& out) const;
 
   /// Keeps, in order, the ids of `ids` strictly within r of (x, y), by the
   /// same test as within(): a list within() found for a radius of at least
@@ -60,6 +60,7 @@ class SpatialIndex {
   int ny_ = 1;
   std::vector<int> start_;  // (buckets + 1) offsets into ids_
   std::vector<int> ids_;    // (points) ids grouped by bucket, ascending within one
+  std::vector<double> xs_, ys_;  // (points) their positions, in the same order: a query reads them in a run
   std::vector<int> bucket_of_;  // (points) scratch
 };
 

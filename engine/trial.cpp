@@ -344,7 +344,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       if (s.neighbour_r[i] >= spec.robot_force_range_m) {
         SpatialIndex::keep_within(s.x[i], s.y[i], spec.robot_force_range_m, s.x.data(), s.y.data(), nb);
       } else {
-        s.index.within(s.x[i], s.y[i], spec.robot_force_range_m, i, s.x.data(), s.y.data(), nb);
+        s.index.within(s.x[i], s.y[i], spec.robot_force_range_m, i, nb);
       }
       s.neighbour_r[i] = spec.robot_force_range_m;
       double nx[64], ny[64];
@@ -429,8 +429,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       for_each_index(nd, grain, [&](int d) {
         const int i = s.due[d];
         s.shared[i].clear();
-        s.index.within(s.x[i], s.y[i], spec.sharing_range_m, i, s.x.data(), s.y.data(),
-                       s.neighbours[i]);
+        s.index.within(s.x[i], s.y[i], spec.sharing_range_m, i, s.neighbours[i]);
         s.neighbour_r[i] = spec.sharing_range_m;
         range_sharing.collect(i, s.maps, s.neighbours[i].data(), static_cast<int>(s.neighbours[i].size()),
                               s.shared[i], s.share[i], merge_walls ? &s.changes[i] : nullptr);

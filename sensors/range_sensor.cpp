@@ -87,8 +87,7 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
   // robots whose body can meet a beam
   neighbours.clear();
   if (bodies.index != nullptr) {
-    bodies.index->within(pose.x, pose.y, body_reach_m(model, bodies), self, bodies.x, bodies.y,
-                         neighbours);
+    bodies.index->within(pose.x, pose.y, body_reach_m(model, bodies), self, neighbours);
   }
   const double ch = std::cos(pose.theta);
   const double sh = std::sin(pose.theta);

@@ -30,7 +30,7 @@ struct RangeSensorModel {
 struct RobotBodies {
   const double* x = nullptr;  // (robots)
   const double* y = nullptr;  // (robots)
-  const SpatialIndex* index = nullptr;
+  const SpatialIndex* index = nullptr;  // built over x and y as they are
   double radius_m = 0.06;
 };
 

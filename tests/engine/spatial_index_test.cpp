@@ -38,10 +38,10 @@ TEST_CASE("neighbour queries equal brute force, and filtering a wider query equa
   index.build(x.data(), y.data(), n, 1.0, 20.0, 20.0);
   for (int self : {0, 1, 17, 600, 1499}) {
     std::vector<int> wide, narrow;
-    index.within(x[self], y[self], 3.0, self, x.data(), y.data(), wide);
+    index.within(x[self], y[self], 3.0, self, wide);
     CHECK(wide == brute_within(x, y, self, 3.0));
     for (double r : {3.0, 2.0, 0.5}) {
-      index.within(x[self], y[self], r, self, x.data(), y.data(), narrow);
+      index.within(x[self], y[self], r, self, narrow);
       CHECK(narrow == brute_within(x, y, self, r));
       std::vector<int> filtered = wide;
       SpatialIndex::keep_within(x[self], y[self], r, x.data(), y.data(), filtered);
@@ -70,7 +70,7 @@ TEST_CASE("query results come in id order, however the ids of a crowd are spread
   index.build(x.data(), y.data(), static_cast<int>(x.size()), 1.0, 200.0, 200.0);
   for (int self : {0, 500, 20000, 20105}) {
     std::vector<int> got;
-    index.within(x[self], y[self], 2.0, self, x.data(), y.data(), got);
+    index.within(x[self], y[self], 2.0, self, got);
     INFO("self " << self);
     CHECK(got.size() > 32);
     CHECK(got == brute_within(x, y, self, 2.0));
