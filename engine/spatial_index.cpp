@@ -81,7 +81,12 @@ void SpatialIndex::sort_ids(std::vector<int>& ids) {
 void SpatialIndex::keep_within(double x, double y, double r, const double* px, const double* py,
                                std::vector<int>& ids) {
   const double r2 = r * r;
-  std::erase_if(ids, [&](int j) { return !near(x, y, r2, px[j], py[j]); });
+  std::size_t kept = 0;  // (without a branch on the test, as within())
+  for (const int j : ids) {
+    ids[kept] = j;
+    kept += static_cast<std::size_t>(near(x, y, r2, px[j], py[j]));
+  }
+  ids.resize(kept);
 }
 
 }  // namespace swarmex
