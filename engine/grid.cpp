@@ -10,6 +10,16 @@ bool OccupancyGrid::disc_hits_wall(double x, double y, double radius_m) const {
   const int x1 = geometry_.cell_x(x + radius_m);
   const int y0 = geometry_.cell_y(y - radius_m);
   const int y1 = geometry_.cell_y(y + radius_m);
+  // most discs have no wall in their square of cells at all: that is told
+  // by OR-ing its bytes, without a branch a cell
+  if (geometry_.inside(x0, y0) && geometry_.inside(x1, y1)) {
+    unsigned any = 0;
+    for (int iy = y0; iy <= y1; ++iy) {
+      const std::uint8_t* row = wall_.data() + geometry_.index(x0, iy);
+      for (int k = 0; k <= x1 - x0; ++k) any |= row[k];
+    }
+    if (any == 0) return false;
+  }
   const double r2 = radius_m * radius_m;
   for (int iy = y0; iy <= y1; ++iy) {
     for (int ix = x0; ix <= x1; ++ix) {
