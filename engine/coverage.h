@@ -21,7 +21,8 @@ class SwarmCoverage {
       : reachable_(&reachable), state_(reachable.size()) {}
 
   /// One map's cell changed. Every change of a scan must come here, and of
-  /// a merge at least every cell that became WALL. Threads may call this at
+  /// a merge at least every reachable cell that became WALL (only reachable
+  /// cells are counted; the others change nothing). Threads may call this at
   /// once, each for its own maps' changes in their order: it returns the
   /// change in covered cells, for the caller to add with add_covered() (a
   /// sum, so the total is the same in any order).

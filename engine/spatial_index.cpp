@@ -32,6 +32,8 @@ void SpatialIndex::build(const double* x, const double* y, int n, double cell_m,
 }
 
 void SpatialIndex::within(double x, double y, double r, int self, std::vector<int>& out) const {
+  out.clear();
+  if (!(r >= 0)) return;  // (no point is within a negative radius)
   const double r2 = r * r;
   const int bx0 = bucket(x - r, nx_), bx1 = bucket(x + r, nx_);
   const int by0 = bucket(y - r, ny_), by1 = bucket(y + r, ny_);

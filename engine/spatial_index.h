@@ -37,8 +37,9 @@ class SpatialIndex {
   void within(double x, double y, double r, int self, std::vector<int>& out) const;
 
   /// Keeps, in order, the ids of `ids` strictly within r of (x, y), by the
-  /// same test as within(): a list within() found for a radius of at least
-  /// r becomes exactly the list it finds for r.
+  /// same test as within(): with px and py the positions given to build(),
+  /// a list within() found for a radius of at least r becomes exactly the
+  /// list it finds for r.
   static void keep_within(double x, double y, double r, const double* px, const double* py,
                           std::vector<int>& ids);
 
