@@ -35,24 +35,18 @@ void SpatialIndex::within(double x, double y, double r, int self, std::vector<in
   out.clear();
   if (!(r >= 0)) return;  // (no point is within a negative radius)
   const double r2 = r * r;
-  const int bx0 = bucket(x - r, nx_), bx1 = bucket(x + r, nx_);
-  const int by0 = bucket(y - r, ny_), by1 = bucket(y + r, ny_);
-  // a row of buckets is one run of points; each candidate is written and
-  // kept by its test, without a branch on it (which half the candidates
-  // pass, in no pattern)
+  // each candidate is written and kept by its test, without a branch on it
+  // (which half the candidates pass, in no pattern)
   std::size_t candidates = 0;
-  for (int by = by0; by <= by1; ++by) {
-    candidates += static_cast<std::size_t>(start_[by * nx_ + bx1 + 1] - start_[by * nx_ + bx0]);
-  }
+  for_each_run(x, y, r, [&](int k0, int k1) { candidates += static_cast<std::size_t>(k1 - k0); });
   out.resize(candidates);
   std::size_t kept = 0;
-  for (int by = by0; by <= by1; ++by) {
-    const int k1 = start_[by * nx_ + bx1 + 1];
-    for (int k = start_[by * nx_ + bx0]; k < k1; ++k) {
+  for_each_run(x, y, r, [&](int k0, int k1) {
+    for (int k = k0; k < k1; ++k) {
       out[kept] = ids_[k];
       kept += static_cast<std::size_t>((ids_[k] != self) & near(x, y, r2, xs_[k], ys_[k]));
     }
-  }
+  });
   out.resize(kept);
   sort_ids(out);
 }

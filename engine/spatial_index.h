@@ -20,16 +20,9 @@ class SpatialIndex {
   /// Order is by bucket, then id: callers that sum floats sort by id first.
   template <class F>
   void for_each_candidate(double x, double y, double r, F&& f) const {
-    const int bx0 = bucket(x - r, nx_);
-    const int bx1 = bucket(x + r, nx_);
-    const int by0 = bucket(y - r, ny_);
-    const int by1 = bucket(y + r, ny_);
-    for (int by = by0; by <= by1; ++by) {
-      for (int bx = bx0; bx <= bx1; ++bx) {
-        const int b = by * nx_ + bx;
-        for (int k = start_[b]; k < start_[b + 1]; ++k) f(ids_[k]);
-      }
-    }
+    for_each_run(x, y, r, [&](int k0, int k1) {
+      for (int k = k0; k < k1; ++k) f(ids_[k]);
+    });
   }
 
   /// Ids of the points strictly within r of (x, y), excluding `self`, in id
@@ -44,6 +37,15 @@ class SpatialIndex {
                           std::vector<int>& ids);
 
  private:
+  // Calls run(k0, k1) for each row of the buckets that overlap the square of
+  // half-side r around (x, y), bottom row first: the points [k0, k1) of
+  // ids_ (buckets are stored row by row, so a row's are one run).
+  template <class Run>
+  void for_each_run(double x, double y, double r, Run&& run) const {
+    const int bx0 = bucket(x - r, nx_), bx1 = bucket(x + r, nx_);
+    const int by0 = bucket(y - r, ny_), by1 = bucket(y + r, ny_);
+    for (int by = by0; by <= by1; ++by) run(start_[by * nx_ + bx0], start_[by * nx_ + bx1 + 1]);
+  }
   // ascending, as std::sort would leave them (the ids are distinct)
   static void sort_ids(std::vector<int>& ids);
   [[nodiscard]] static bool near(double x, double y, double r2, double px, double py) {

@@ -244,6 +244,11 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   const double index_cell = std::max(0.5 * std::max(spec.sensor_range_m, spec.robot_force_range_m),
                                      4 * spec.robot_radius_m);
   const double max_step = (spec.k_fwd + spec.b_fwd) * dt * 1.0001 + 1e-9;
+  // a merge's changes are the cells it makes WALL, which matter to the
+  // coverage only on reachable cells; an exact sensor marks WALL only where
+  // the ground truth has a wall, so then no merge makes any reachable cell
+  // WALL, and range sharing is not asked for them
+  const bool merge_walls = !world.sensor.exact();
   const int period = spec.period_ticks();
   const int jitter = spec.jitter_ticks();
   double next_progress = options.progress ? 0.0 : std::numeric_limits<double>::infinity();
@@ -420,11 +425,6 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     // share: receivers join what their neighbours knew at the phase's start
     // (so every collect ends before the first install); then control
     if (sharing == SharingMode::range) {
-      // a merge's changes are the cells it makes WALL, which matter to the
-      // coverage only on reachable cells; an exact sensor marks WALL only
-      // where the ground truth has a wall, so then no merge makes any
-      // reachable cell WALL and its changes are not asked for
-      const bool merge_walls = !world.sensor.exact();
       range_sharing.begin_round();
       for_each_index(nd, grain, [&](int d) {
         const int i = s.due[d];
