@@ -1,7 +1,10 @@
 #include "engine/settle.h"
 
 #include <catch2/catch.hpp>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 using namespace swarmex;
 
@@ -29,4 +32,35 @@ TEST_CASE("a robot that moved further than the radius within the window has not 
     if (k >= 10) CHECK(s.all_settled(0.5) == (travel <= 0.5));
   }
   CHECK(s.all_settled(0.5));
+}
+
+TEST_CASE("whichever robot the check starts from, all_settled answers as a check of every robot does",
+          "[settle]") {
+  // robots that drive and stop in turns, so the one found moving changes;
+  // the reference checks every robot's whole window
+  constexpr int kRobots = 7, kWindow = 6, kTicks = 400;
+  SettleTracker s(kRobots, kWindow);
+  std::vector<std::array<double, kRobots>> xs;
+  std::uint64_t lcg = 12345;
+  std::array<double, kRobots> x{}, y{};
+  int answers_true = 0, answers_false = 0;
+  for (int k = 0; k < kTicks; ++k) {
+    for (int i = 0; i < kRobots; ++i) {
+      lcg = lcg * 6364136223846793005ULL + 1442695040888963407ULL;
+      // each robot moves in one stretch of 20 ticks out of 8, in turn (one
+      // stretch in 8 nobody moves)
+      if (((k / 20 + i) % 8 == 0) && (lcg >> 60) < 12) x[i] += 0.3;
+    }
+    s.record(x.data(), y.data());
+    xs.push_back(x);
+    bool all = k >= kWindow;
+    for (int i = 0; all && i < kRobots; ++i) {
+      for (int a = k - kWindow; a <= k; ++a) all = all && std::fabs(xs[a][i] - xs[k - kWindow][i]) <= 0.5;
+    }
+    INFO("tick " << k);
+    REQUIRE(s.all_settled(0.5) == all);
+    (all ? answers_true : answers_false) += 1;
+  }
+  CHECK(answers_true > 10);
+  CHECK(answers_false > 10);
 }
