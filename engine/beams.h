@@ -6,7 +6,10 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <new>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace swarmex {
@@ -71,10 +74,26 @@ static_assert(std::is_trivial_v<ScanCell>);
 /// the end point, or the edge where that lies outside the grid). Dropped
 /// beams have no cells. The local map reads the cells; it never retraces the
 /// rays, and needs no division to find a cell's tile.
+/// An allocator that leaves the elements a vector grows by uninitialised
+/// (for trivial types): a vector sized for the most a writer may write,
+/// and cut to what it wrote, costs no clearing.
+template <class T>
+struct NoInitAllocator : std::allocator<T> {
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+using ScanCells = std::vector<ScanCell, NoInitAllocator<ScanCell>>;
+
 struct Scan {
   std::vector<double> range_m;      // (beams) distance to the end point
   std::vector<std::uint8_t> hit;    // (beams) BeamHit
-  std::vector<ScanCell> cells;      // (cells of every beam) in beam order
+  ScanCells cells;                  // (cells of every beam) in beam order
   std::vector<std::int32_t> end;    // (beams) one past each beam's last cell in `cells`
 
   void reset(int beams) {

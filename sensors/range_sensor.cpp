@@ -11,8 +11,6 @@ namespace swarmex::sensors {
 namespace {
 // per thread: the nearest robot hit on each beam of the scan in progress
 thread_local std::vector<double> t_robot_;
-// per thread: the cells of the beam being walked
-thread_local std::vector<ScanCell> t_cells_;
 
 // atan2 to within 0.0038 rad (a rational approximation): only used to pick
 // candidate beams, with a margin above its error, never for a result
@@ -65,7 +63,7 @@ namespace {
 
 // the cells a ray enters for 0 <= t <= d, ignoring walls (noisy readings)
 void trace_cells(const GridGeometry& g, double ox, double oy, double dx, double dy, double d,
-                 std::vector<ScanCell>& cells) {
+                 ScanCells& cells) {
   traverse_ray(g, ox, oy, dx, dy, d, [&](std::int32_t cell, double, int ix, int iy) {
     cells.push_back(ScanCell::visited(cell, ix, iy));
     return true;
@@ -83,7 +81,7 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
   const std::uint8_t* wall = grid.cells().data();
   out.reset(fan.size());
   // a beam of length L enters at most (|dx| + |dy|) L / res + 3 cells
-  t_cells_.resize(static_cast<std::size_t>(2.0 * max_range / g.resolution_m) + 4);
+  const std::size_t most_cells = static_cast<std::size_t>(2.0 * max_range / g.resolution_m) + 4;
   // robots whose body can meet a beam
   neighbours.clear();
   if (bodies.index != nullptr) {
@@ -127,10 +125,12 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
     const double t_robot = t_robot_[k];
     const double limit = std::min(max_range, t_robot);
     // walk the ground truth to the first wall, keeping the cells entered
-    // (into a buffer of the beam's largest cell count: no capacity checks
-    // in the walk)
+    // (onto the scan, made room for the beam's largest cell count first:
+    // no capacity checks in the walk, and no copy after it)
     const std::size_t first = out.cells.size();
-    ScanCell* w = t_cells_.data();
+    out.cells.resize(first + most_cells);
+    ScanCell* const start = out.cells.data() + first;
+    ScanCell* w = start;
     double d = limit;
     bool wall_hit = false;
     traverse_ray(g, pose.x, pose.y, dx, dy, limit, [&](std::int32_t cell, double t, int ix, int iy) {
@@ -144,7 +144,7 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
       }
       return true;
     });
-    out.cells.insert(out.cells.end(), t_cells_.data(), w);
+    out.cells.resize(first + static_cast<std::size_t>(w - start));
     std::uint8_t kind = wall_hit ? kHitWall : (t_robot <= max_range ? kHitRobot : kHitNone);
     // noise perturbs returns; a beam that met nothing stays a no-return
     if (!model.exact() && kind != kHitNone) {
