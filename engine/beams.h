@@ -48,8 +48,8 @@ struct BeamFan {
 /// cells a side), or the world's edge.
 struct ScanCell {
   static constexpr std::uint16_t kOutside = 0xFFFF;
-  // no default values: a trivial type, so a scan's cells are copied as
-  // bytes, not one by one
+  // no default values: a trivial type, which a scan's cell vector leaves
+  // uninitialised as it grows (NoInitAllocator)
   std::uint16_t ix;
   std::uint16_t iy;
   /// The cell past the world's edge.
@@ -69,27 +69,31 @@ static_assert(sizeof(ScanCell) == 4 && offsetof(ScanCell, ix) == 0 && offsetof(S
               std::endian::native == std::endian::little);
 static_assert(std::is_trivial_v<ScanCell>);
 
-/// One scan, as the sensor produced it: per beam its reading and, in order,
-/// the grid cells the beam entered up to its end point (the last one holds
-/// the end point, or the edge where that lies outside the grid). Dropped
-/// beams have no cells. The local map reads the cells; it never retraces the
-/// rays, and needs no division to find a cell's tile.
 /// An allocator that leaves the elements a vector grows by uninitialised
 /// (for trivial types): a vector sized for the most a writer may write,
-/// and cut to what it wrote, costs no clearing.
+/// and cut to what it wrote, costs no clearing. (C++20: std::allocator has
+/// no rebind, so the vector's allocator stays this one.)
 template <class T>
 struct NoInitAllocator : std::allocator<T> {
+  NoInitAllocator() = default;
+  template <class U>
+  NoInitAllocator(const NoInitAllocator<U>&) noexcept {}
   template <class U>
   void construct(U* p) noexcept {
     ::new (static_cast<void*>(p)) U;
   }
   template <class U, class... Args>
-  void construct(U* p, Args&&... args) {
+  void construct(U* p, Args&&... args) noexcept(std::is_nothrow_constructible_v<U, Args...>) {
     ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
   }
 };
 using ScanCells = std::vector<ScanCell, NoInitAllocator<ScanCell>>;
 
+/// One scan, as the sensor produced it: per beam its reading and, in order,
+/// the grid cells the beam entered up to its end point (the last one holds
+/// the end point, or the edge where that lies outside the grid). Dropped
+/// beams have no cells. The local map reads the cells; it never retraces the
+/// rays, and needs no division to find a cell's tile.
 struct Scan {
   std::vector<double> range_m;      // (beams) distance to the end point
   std::vector<std::uint8_t> hit;    // (beams) BeamHit
