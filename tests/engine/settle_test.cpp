@@ -47,8 +47,8 @@ TEST_CASE("whichever robot the check starts from, all_settled answers as a check
   for (int k = 0; k < kTicks; ++k) {
     for (int i = 0; i < kRobots; ++i) {
       lcg = lcg * 6364136223846793005ULL + 1442695040888963407ULL;
-      // each robot moves in one stretch of 20 ticks out of 8, in turn (one
-      // stretch in 8 nobody moves)
+      // the robots move in turn, each in one stretch of 20 ticks in every
+      // eight stretches (and in one stretch of the eight nobody moves)
       if (((k / 20 + i) % 8 == 0) && (lcg >> 60) < 12) x[i] += 0.3;
     }
     s.record(x.data(), y.data());
