@@ -13,7 +13,7 @@
 
 namespace swarmex::comms {
 
-thread_local std::vector<RangeSharing::Offer> RangeSharing::offers_;
+thread_local RangeSharing::Offers RangeSharing::offers_;
 thread_local std::vector<const Tile*> RangeSharing::seen_;
 thread_local std::vector<int> RangeSharing::dropped_;
 thread_local std::vector<std::int32_t> RangeSharing::group_of_;
@@ -332,7 +332,7 @@ void RangeSharing::collect(int self, const std::vector<LocalMap>& maps, const in
   }
   if (handed > 0) handed_.fetch_add(handed, std::memory_order_relaxed);
   groups_.clear();  // drops the tiles made and not kept
-  if (offers.capacity() > (1u << 14)) std::vector<Offer>().swap(offers);
+  if (offers.capacity() > (1u << 14)) Offers().swap(offers);
   if (seen_.capacity() > (1u << 15)) std::vector<const Tile*>().swap(seen_);
 }
 

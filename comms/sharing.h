@@ -19,6 +19,7 @@
 #include <tbb/enumerable_thread_specific.h>
 
 #include "agents/local_map.h"
+#include "engine/no_init_allocator.h"
 
 namespace swarmex::comms {
 
@@ -94,7 +95,8 @@ class RangeSharing {
   // them still to come
   static Contact& contact_of(std::vector<Contact>& seen, std::size_t& at, int sender, int left);
   // scratch of one collect (thread-local: receivers collect in parallel)
-  static thread_local std::vector<Offer> offers_;
+  using Offers = std::vector<Offer, NoInitAllocator<Offer>>;  // (room made for a log's entries is not cleared)
+  static thread_local Offers offers_;
   static thread_local std::vector<const Tile*> seen_;
   static thread_local std::vector<int> dropped_;
   struct Group {

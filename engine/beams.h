@@ -6,11 +6,10 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <memory>
-#include <new>
 #include <type_traits>
-#include <utility>
 #include <vector>
+
+#include "engine/no_init_allocator.h"
 
 namespace swarmex {
 
@@ -69,24 +68,7 @@ static_assert(sizeof(ScanCell) == 4 && offsetof(ScanCell, ix) == 0 && offsetof(S
               std::endian::native == std::endian::little);
 static_assert(std::is_trivial_v<ScanCell>);
 
-/// An allocator that leaves the elements a vector grows by uninitialised
-/// (for trivial types): a vector sized for the most a writer may write,
-/// and cut to what it wrote, costs no clearing. (C++20: std::allocator has
-/// no rebind, so the vector's allocator stays this one.)
-template <class T>
-struct NoInitAllocator : std::allocator<T> {
-  NoInitAllocator() = default;
-  template <class U>
-  NoInitAllocator(const NoInitAllocator<U>&) noexcept {}
-  template <class U>
-  void construct(U* p) noexcept {
-    ::new (static_cast<void*>(p)) U;
-  }
-  template <class U, class... Args>
-  void construct(U* p, Args&&... args) noexcept(std::is_nothrow_constructible_v<U, Args...>) {
-    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-  }
-};
+/// (room made for a beam's largest cell count is not cleared)
 using ScanCells = std::vector<ScanCell, NoInitAllocator<ScanCell>>;
 
 /// One scan, as the sensor produced it: per beam its reading and, in order,
