@@ -43,7 +43,10 @@ Calibration calibrate(const Spec& spec) {
   Calibration cal;
 
   // a wall perpendicular to the heading, its face 1 m ahead (the robot
-  // stands 1 m before the first wall column's edge, room to spare behind)
+  // stands 1 m before the first wall column's edge, room to spare behind).
+  // A hair more than 1 m: with a 2 m sensor, the beams at +-60 degrees meet
+  // the face exactly at their range, and must read as no return whichever
+  // way the ray's rounding (GridRay) falls
   {
     const int margin = static_cast<int>(std::ceil((range + 0.5) / res));
     const int face = static_cast<int>(std::ceil((range + 1.5) / res));
@@ -52,7 +55,7 @@ Calibration calibrate(const Spec& spec) {
     for (int iy = 0; iy < g.height; ++iy) {
       for (int ix = face; ix < g.width; ++ix) grid.set_wall(ix, iy, true);
     }
-    const Pose pose{face * res - 1.0, g.center_y(margin), 0.0};
+    const Pose pose{face * res - (1.0 + 1e-6), g.center_y(margin), 0.0};
     const Scan s = scan_alone(model, grid, pose);
     agents::ControlInput in;
     in.pose = pose;

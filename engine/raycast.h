@@ -1,9 +1,18 @@
 #pragma once
-// Exact grid traversal (Amanatides & Woo 1987) in world units, shared by the
-// range sensor (against the ground truth) and the local map update (against a
-// robot's own map). Both call it with the same origin and direction, so both
-// see the same cells at bitwise the same entry distances.
+// Exact grid traversal (Amanatides & Woo 1987) in integer arithmetic, shared
+// by the range sensor (against the ground truth) and the local map update
+// (against a robot's own map).
+//
+// The ray's origin and direction are rounded once to fixed point (GridRay::
+// Origin, GridRay::Dir); from then on which boundary the ray crosses next is
+// told by comparing exact integers. So the crossings of either axis are an
+// arithmetic sequence, and a walk can leap over a block of cells that needs
+// no visit (a wall-free square for the sensor, a complete tile for the map)
+// and land on bitwise the same cell and state as one that stepped through
+// it. The sensor and the map both walk the same rounded ray, so they see the
+// same cells.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -13,45 +22,188 @@
 
 namespace swarmex {
 
+class GridRay {
+ public:
+  static constexpr int kPosBits = 20;  ///< fixed-point bits a cell of the origin
+  static constexpr int kDirBits = 24;  ///< fixed-point bits of a unit direction
+  /// An origin in 2^-kPosBits cells.
+  struct Origin {
+    std::int64_t x;
+    std::int64_t y;
+  };
+  /// A direction's components in 2^-kDirBits; never 0 (a component that
+  /// rounds to 0 is kept at +-1, so the ray leans by at most 6e-8 rad and
+  /// still never crosses that axis within any grid).
+  struct Dir {
+    std::int32_t x;
+    std::int32_t y;
+  };
+
+  [[nodiscard]] static Origin origin(const GridGeometry& g, double ox_m, double oy_m) {
+    const double s = std::ldexp(1.0, kPosBits) / g.resolution_m;
+    return {std::llround(ox_m * s), std::llround(oy_m * s)};
+  }
+  /// (dx, dy) a unit vector
+  [[nodiscard]] static Dir dir(double dx, double dy) {
+    return {component(dx), component(dy)};
+  }
+
+  /// A ray from `o` along `d` that ends where it has gone max_t metres.
+  GridRay(const GridGeometry& g, Origin o, Dir d, double max_t) : GridRay(g, o, d) {
+    const double cells = std::min(max_t / g.resolution_m, 1e12);
+    rx_ = crossings_within(cells, std::abs(d.x), rx_);
+    ry_ = crossings_within(cells, std::abs(d.y), ry_);
+  }
+  /// A ray from `o` along `d` that ends in cell (end_ix, end_iy), which it
+  /// reaches (the end cell of a walk along the same ray).
+  GridRay(const GridGeometry& g, Origin o, Dir d, int end_ix, int end_iy) : GridRay(g, o, d) {
+    rx_ = std::abs(end_ix - ix_);
+    ry_ = std::abs(end_iy - iy_);
+  }
+
+  [[nodiscard]] int ix() const { return ix_; }
+  [[nodiscard]] int iy() const { return iy_; }
+  [[nodiscard]] int step_x() const { return sx_; }
+  [[nodiscard]] int step_y() const { return sy_; }
+  /// Whether the ray ends in the cell it is in.
+  [[nodiscard]] bool at_end() const { return (rx_ | ry_) == 0; }
+  /// Distance (metres) from the origin to where the ray entered its cell.
+  [[nodiscard]] double t() const { return static_cast<double>(e_in_) * scale_; }
+
+  /// Enters the next cell; false (and stays) when the ray ends here. Ties
+  /// (the ray meets a cell corner exactly) step in x first.
+  bool step() {
+    if (ex_ <= ey_) {
+      if (rx_ == 0) return false;
+      --rx_;
+      ix_ += sx_;
+      e_in_ = ex_;
+      ex_ += cx_;
+    } else {
+      if (ry_ == 0) return false;
+      --ry_;
+      iy_ += sy_;
+      e_in_ = ey_;
+      ey_ += cy_;
+    }
+    return true;
+  }
+
+  /// Passes over the block of cells from this one to `ahead_x` cells further
+  /// along x and `ahead_y` further along y (in the ray's directions), as if
+  /// stepping: the ray enters the first cell past the block, and true; or,
+  /// when the ray ends inside the block, it stays in its last cell, and false.
+  bool leap(int ahead_x, int ahead_y) {
+    const std::int64_t kx = std::min<std::int64_t>(ahead_x, rx_);
+    const std::int64_t ky = std::min<std::int64_t>(ahead_y, ry_);
+    const std::int64_t exit_x = ex_ + kx * cx_;  // the kx-th x crossing from here
+    const std::int64_t exit_y = ey_ + ky * cy_;
+    if (exit_x <= exit_y) {
+      // every y crossing before exit_x comes first (ties go to x)
+      const std::int64_t m = crossings_before(ey_, cy_, exit_x, false);
+      const bool ends = kx == rx_;
+      take(kx, m);
+      return !ends && step();
+    }
+    const std::int64_t n = crossings_before(ex_, cx_, exit_y, true);
+    const bool ends = ky == ry_;
+    take(n, ky);
+    return !ends && step();
+  }
+
+ private:
+  GridRay(const GridGeometry& g, Origin o, Dir d) {
+    const std::int64_t one = std::int64_t{1} << kPosBits;
+    ix_ = static_cast<int>(o.x >> kPosBits);
+    iy_ = static_cast<int>(o.y >> kPosBits);
+    sx_ = d.x > 0 ? 1 : -1;
+    sy_ = d.y > 0 ? 1 : -1;
+    const std::int64_t adx = std::abs(d.x), ady = std::abs(d.y);
+    // distance along each axis to the first boundary ahead, in 2^-kPosBits cells
+    const std::int64_t to_x = sx_ > 0 ? (std::int64_t{ix_} + 1) * one - o.x : o.x - std::int64_t{ix_} * one;
+    const std::int64_t to_y = sy_ > 0 ? (std::int64_t{iy_} + 1) * one - o.y : o.y - std::int64_t{iy_} * one;
+    // crossing "times" scaled by adx * ady, so both axes compare as integers
+    ex_ = to_x * ady;
+    ey_ = to_y * adx;
+    rx_ = to_x;  // (until a public constructor sets the crossings left)
+    ry_ = to_y;
+    cx_ = one * ady;
+    cy_ = one * adx;
+    scale_ = g.resolution_m * std::ldexp(1.0, kDirBits - kPosBits) /
+             (static_cast<double>(adx) * static_cast<double>(ady));
+  }
+
+  static std::int32_t component(double v) {
+    const auto q = static_cast<std::int32_t>(std::lround(v * std::ldexp(1.0, kDirBits)));
+    return q != 0 ? q : (v < 0.0 || std::signbit(v) ? -1 : 1);
+  }
+
+  // the crossings of an axis (the first `first` away, then one cell apart,
+  // in 2^-kPosBits cells along it) that lie within `cells` of the origin
+  static std::int64_t crossings_within(double cells, std::int64_t a, std::int64_t first) {
+    // a crossing at distance s along the axis is s * 2^(kDirBits - kPosBits) / a cells away
+    const double reach = cells * static_cast<double>(a) * std::ldexp(1.0, kPosBits - kDirBits);
+    if (reach < static_cast<double>(first)) return 0;
+    const double n = std::floor((reach - static_cast<double>(first)) * std::ldexp(1.0, -kPosBits)) + 1;
+    return static_cast<std::int64_t>(std::min(n, 1e9));
+  }
+
+  // how many of the crossings e, e + c, e + 2c, ... lie before `limit`
+  // (at or before it, with `or_at`); exact, from a rounded first guess
+  static std::int64_t crossings_before(std::int64_t e, std::int64_t c, std::int64_t limit, bool or_at) {
+    if (or_at ? e > limit : e >= limit) return 0;
+    std::int64_t n = static_cast<std::int64_t>(static_cast<double>(limit - e) / static_cast<double>(c)) + 1;
+    const auto in = [&](std::int64_t k) { return or_at ? e + k * c <= limit : e + k * c < limit; };
+    while (n > 1 && !in(n - 1)) --n;
+    while (in(n)) ++n;
+    return n;
+  }
+
+  // n x crossings and m y crossings, in order
+  void take(std::int64_t n, std::int64_t m) {
+    if (n > 0) {
+      ix_ += static_cast<int>(n) * sx_;
+      rx_ -= n;
+      e_in_ = ex_ + (n - 1) * cx_;
+      ex_ += n * cx_;
+    }
+    if (m > 0) {
+      iy_ += static_cast<int>(m) * sy_;
+      ry_ -= m;
+      e_in_ = std::max(e_in_, ey_ + (m - 1) * cy_);
+      ey_ += m * cy_;
+    }
+  }
+
+  int ix_ = 0, iy_ = 0;
+  int sx_ = 1, sy_ = 1;
+  std::int64_t ex_ = 0, ey_ = 0;  // the next crossing of each axis
+  std::int64_t cx_ = 0, cy_ = 0;  // from one crossing to the next
+  std::int64_t rx_ = 0, ry_ = 0;  // crossings left before the ray ends
+  std::int64_t e_in_ = 0;         // where the ray entered its cell
+  double scale_ = 0.0;            // metres a unit of the above
+};
+
 /// Visits, in order, every cell the ray origin + t * (dx, dy) enters for
-/// 0 <= t <= max_t ((dx, dy) a unit vector, t in metres). The visitor is
-/// called as visit(cell, t_enter) with cell = -1 for a cell outside the grid,
-/// and returns false to stop. Traversal also stops after an outside cell.
-/// Ties (the ray crosses a cell corner exactly) step in x first.
+/// 0 <= t <= max_t ((dx, dy) a unit vector, t in metres), as a GridRay walks
+/// it. The visitor is called as visit(cell, t_enter) or visit(cell, t_enter,
+/// ix, iy) with cell = -1 for a cell outside the grid, and returns false to
+/// stop. Traversal also stops after an outside cell.
 template <class Visit>
 inline void traverse_ray(const GridGeometry& g, double ox, double oy, double dx, double dy,
                          double max_t, Visit&& visit) {
-  constexpr double inf = std::numeric_limits<double>::infinity();
-  const double res = g.resolution_m;
-  int ix = g.cell_x(ox);
-  int iy = g.cell_y(oy);
-  const int step_x = dx > 0.0 ? 1 : (dx < 0.0 ? -1 : 0);
-  const int step_y = dy > 0.0 ? 1 : (dy < 0.0 ? -1 : 0);
-  double t_max_x = step_x > 0 ? ((ix + 1) * res - ox) / dx : (step_x < 0 ? (ix * res - ox) / dx : inf);
-  double t_max_y = step_y > 0 ? ((iy + 1) * res - oy) / dy : (step_y < 0 ? (iy * res - oy) / dy : inf);
-  const double t_delta_x = step_x != 0 ? res / std::fabs(dx) : inf;
-  const double t_delta_y = step_y != 0 ? res / std::fabs(dy) : inf;
-  double t = 0.0;
+  GridRay ray(g, GridRay::origin(g, ox, oy), GridRay::dir(dx, dy), max_t);
   for (;;) {
+    const int ix = ray.ix(), iy = ray.iy();
     const bool in = g.inside(ix, iy);
     const std::int32_t cell = in ? g.index(ix, iy) : std::int32_t{-1};
     bool go;
     if constexpr (std::is_invocable_v<Visit&, std::int32_t, double, int, int>) {
-      go = visit(cell, t, ix, iy);
+      go = visit(cell, ray.t(), ix, iy);
     } else {
-      go = visit(cell, t);
+      go = visit(cell, ray.t());
     }
-    if (!go || !in) return;
-    if (t_max_x <= t_max_y) {
-      t = t_max_x;
-      ix += step_x;
-      t_max_x += t_delta_x;
-    } else {
-      t = t_max_y;
-      iy += step_y;
-      t_max_y += t_delta_y;
-    }
-    if (t > max_t) return;
+    if (!go || !in || !ray.step()) return;
   }
 }
 

@@ -39,12 +39,13 @@ TEST_CASE("traverse_ray visits a 4-connected chain of cells in order", "[raycast
     CHECK(ts[k] >= ts[k - 1]);
   }
   CHECK(ts.back() <= 2.0);
-  // entry distances match the analytic crossings of the cell boundaries
+  // entry distances match the analytic crossings of the cell boundaries, to
+  // the rounding of the ray's direction (GridRay::kDirBits)
   for (std::size_t k = 1; k < cells.size(); ++k) {
     const bool x_step = cells[k] % 50 != cells[k - 1] % 50;
     const double expect = x_step ? ((cells[k] % 50) * 0.1 - 0.05) / std::cos(0.3)
                                  : ((cells[k] / 50) * 0.1 - 0.05) / std::sin(0.3);
-    CHECK(ts[k] == Approx(expect).epsilon(1e-9));
+    CHECK(ts[k] == Approx(expect).epsilon(1e-6));
   }
 }
 
@@ -56,7 +57,7 @@ TEST_CASE("a beam stops at the first wall cell at the analytic distance", "[rayc
     bool hit = false;
     const double d = sensors::cast_to_wall(grid, ox, oy, std::cos(a), std::sin(a), 10.0, hit);
     REQUIRE(hit);
-    CHECK(d == Approx((3.0 - ox) / std::cos(a)).epsilon(1e-9));
+    CHECK(d == Approx((3.0 - ox) / std::cos(a)).epsilon(1e-6));
   }
   bool hit = true;
   const double d = sensors::cast_to_wall(grid, ox, oy, std::cos(0.2), std::sin(0.2), 1.0, hit);

@@ -52,7 +52,7 @@ TEST_CASE("each beam returns the analytic distance to the box walls", "[sensor]"
     INFO("beam " << k);
     if (t <= 2.0) {
       CHECK(s.hit[k] == kHitWall);
-      CHECK(s.range_m[k] == Approx(t).epsilon(1e-9));
+      CHECK(s.range_m[k] == Approx(t).epsilon(1e-6));
     } else {
       CHECK(s.hit[k] == kHitNone);
       CHECK(s.range_m[k] == 2.0);
