@@ -63,7 +63,7 @@ const PoseScans& pose_scans() {
     std::int64_t cells = 0;
     for (std::size_t k = 0; k < poses().size(); ++k) {
       sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, poses()[k], r, r, 0, out.scans[k], scratch);
-      cells += static_cast<std::int64_t>(out.scans[k].cells.size());
+      cells += out.scans[k].cells_entered();
     }
     out.mean_cells = cells / static_cast<std::int64_t>(poses().size());
     return out;
@@ -81,8 +81,8 @@ void time_scans(benchmark::State& state, const World& w, const std::vector<Pose>
   std::int64_t cells = 0;
   for (auto _ : state) {
     sensors::scan(w.sensor, w.grid, sensors::RobotBodies{}, 0, at[k++ % at.size()], r, r, 0, scan, scratch);
-    cells += static_cast<std::int64_t>(scan.cells.size());
-    benchmark::DoNotOptimize(scan.cells.data());
+    cells += scan.cells_entered();
+    benchmark::DoNotOptimize(scan.end.data());
   }
   state.SetItemsProcessed(cells);
 }
@@ -157,7 +157,7 @@ void BM_ScanCrowd(benchmark::State& state) {
   for (auto _ : state) {
     const int i = k++ % n;
     sensors::scan(w.sensor, w.grid, bodies, i, {x[i], y[i], 0.1 * i}, r, r, 0, scan, scratch);
-    benchmark::DoNotOptimize(scan.cells.data());
+    benchmark::DoNotOptimize(scan.end.data());
   }
 }
 BENCHMARK(BM_ScanCrowd);
@@ -194,10 +194,10 @@ void BM_IntegrateComplete(benchmark::State& state) {
   for (const Scan& one : p.scans) map.integrate(one, nullptr);
   std::int64_t cells = 0, listed = 0;
   for (const Scan& one : p.scans) {
-    for (const ScanCell& c : one.cells) {
+    for_each_scan_cell(one, g, [&](int, int ix, int iy) {
       ++cells;
-      listed += !c.outside() && !CompleteTilesProbe::complete(map, c.ix >> Tile::kShift, c.iy >> Tile::kShift);
-    }
+      listed += g.inside(ix, iy) && !CompleteTilesProbe::complete(map, ix >> Tile::kShift, iy >> Tile::kShift);
+    });
   }
   std::size_t k = 0;
   for (auto _ : state) map.integrate(p.scans[k++ % p.scans.size()], nullptr);

@@ -2,14 +2,13 @@
 // The geometry of a range-sensor fan, shared by the sensor that produces a
 // scan and the local map that consumes it: both must trace the same rays.
 
-#include <bit>
 #include <cmath>
+#include <cstdlib>
 #include <cstddef>
 #include <cstdint>
-#include <type_traits>
 #include <vector>
 
-#include "engine/no_init_allocator.h"
+#include "engine/raycast.h"
 
 namespace swarmex {
 
@@ -43,52 +42,62 @@ struct BeamFan {
   }
 };
 
-/// A grid cell a beam entered, by column and row (grids have at most 65,534
-/// cells a side), or the world's edge.
-struct ScanCell {
-  static constexpr std::uint16_t kOutside = 0xFFFF;
-  // no default values: a trivial type, which a scan's cell vector leaves
-  // uninitialised as it grows (NoInitAllocator)
-  std::uint16_t ix;
-  std::uint16_t iy;
-  /// The cell past the world's edge.
-  [[nodiscard]] static constexpr ScanCell edge() { return {kOutside, kOutside}; }
-  /// Cell (ix, iy) as a traversal visits it: grid index `cell`, or -1 past the edge.
-  [[nodiscard]] static ScanCell visited(std::int32_t cell, int ix, int iy) {
-    return cell < 0 ? edge() : ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)};
-  }
-  [[nodiscard]] bool outside() const { return ix == kOutside; }
-  /// iy << 16 | ix: one word, as the cell sits in memory (see below)
-  [[nodiscard]] std::uint32_t word() const {
-    return static_cast<std::uint32_t>(iy) << 16 | static_cast<std::uint32_t>(ix);
-  }
+/// A beam's end cell, by column and row: outside the grid where the beam
+/// left it.
+struct BeamEnd {
+  std::int32_t ix;
+  std::int32_t iy;
 };
-// so a run of cells can be read as words, four to a 16-byte load
-static_assert(sizeof(ScanCell) == 4 && offsetof(ScanCell, ix) == 0 && offsetof(ScanCell, iy) == 2 &&
-              std::endian::native == std::endian::little);
-static_assert(std::is_trivial_v<ScanCell>);
 
-/// (room made for a beam's largest cell count is not cleared)
-using ScanCells = std::vector<ScanCell, NoInitAllocator<ScanCell>>;
-
-/// One scan, as the sensor produced it: per beam its reading and, in order,
-/// the grid cells the beam entered up to its end point (the last one holds
-/// the end point, or the edge where that lies outside the grid). Dropped
-/// beams have no cells. The local map reads the cells; it never retraces the
-/// rays, and needs no division to find a cell's tile.
+/// One scan, as the sensor produced it: per beam its reading, the rounded
+/// direction it was traced along from the scan's rounded origin, and the
+/// cell it ended in (a wall, a robot, the edge, or where its range ran out).
+/// The cells before the end are those a GridRay from the origin along the
+/// direction enters on its way to the end cell, so the local map walks them
+/// itself, passing over what it need not visit. Dropped beams have no cells.
 struct Scan {
+  GridRay::Origin origin{};
   std::vector<double> range_m;      // (beams) distance to the end point
   std::vector<std::uint8_t> hit;    // (beams) BeamHit
-  ScanCells cells;                  // (cells of every beam) in beam order
-  std::vector<std::int32_t> end;    // (beams) one past each beam's last cell in `cells`
+  std::vector<GridRay::Dir> dir;    // (beams)
+  std::vector<BeamEnd> end;         // (beams)
 
   void reset(int beams) {
     range_m.assign(beams, 0.0);
     hit.assign(beams, kHitNone);
-    cells.clear();
-    end.assign(beams, 0);
+    dir.assign(beams, GridRay::Dir{1, 1});
+    end.assign(beams, BeamEnd{0, 0});
   }
-  [[nodiscard]] int begin_of(int k) const { return k == 0 ? 0 : end[k - 1]; }
+  /// The cells beam k entered, its end cell included (0 when dropped).
+  [[nodiscard]] std::int64_t cells_entered(int k) const {
+    if (hit[k] == kHitDropped) return 0;
+    const auto ix0 = origin.x >> GridRay::kPosBits, iy0 = origin.y >> GridRay::kPosBits;
+    return std::abs(end[k].ix - ix0) + std::abs(end[k].iy - iy0) + 1;
+  }
+  /// The ray beam k was traced along, ending in its end cell.
+  [[nodiscard]] GridRay ray(const GridGeometry& g, int k) const {
+    return GridRay(g, origin, dir[k], end[k].ix, end[k].iy);
+  }
+  /// The cells all beams entered.
+  [[nodiscard]] std::int64_t cells_entered() const {
+    std::int64_t n = 0;
+    for (int k = 0; k < static_cast<int>(hit.size()); ++k) n += cells_entered(k);
+    return n;
+  }
 };
+
+/// Calls visit(k, ix, iy) for each cell beam k of `scan` entered, beam by
+/// beam, in order, the end cell last (which may lie outside the grid).
+template <class Visit>
+void for_each_scan_cell(const Scan& scan, const GridGeometry& g, Visit&& visit) {
+  for (int k = 0; k < static_cast<int>(scan.hit.size()); ++k) {
+    if (scan.hit[k] == kHitDropped) continue;
+    GridRay ray = scan.ray(g, k);
+    for (;;) {
+      visit(k, ray.ix(), ray.iy());
+      if (!ray.step()) break;
+    }
+  }
+}
 
 }  // namespace swarmex

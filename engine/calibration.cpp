@@ -55,6 +55,7 @@ Calibration calibrate(const Spec& spec) {
     for (int iy = 0; iy < g.height; ++iy) {
       for (int ix = face; ix < g.width; ++ix) grid.set_wall(ix, iy, true);
     }
+    grid.refresh_clearance();
     const Pose pose{face * res - (1.0 + 1e-6), g.center_y(margin), 0.0};
     const Scan s = scan_alone(model, grid, pose);
     agents::ControlInput in;
@@ -76,6 +77,7 @@ Calibration calibrate(const Spec& spec) {
     const int margin = static_cast<int>(std::ceil((range + 0.5) / res));
     GridGeometry g{2 * margin + 1, 2 * margin + 1, res};
     OccupancyGrid grid(g);
+    grid.refresh_clearance();
     const Pose pose{g.center_x(margin), g.center_y(margin), 0.0};
     const Scan s = scan_alone(model, grid, pose);
     LocalMap map(g);

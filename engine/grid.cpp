@@ -35,6 +35,32 @@ bool OccupancyGrid::disc_hits_wall(double x, double y, double radius_m) const {
   return false;
 }
 
+void OccupancyGrid::refresh_clearance() {
+  const int w = geometry_.width, h = geometry_.height;
+  clearance_ = big_vector<std::uint8_t>(wall_.size(), 0);
+  std::uint8_t* d = clearance_.data();
+  // two passes of the chessboard distance transform, the edge counting as
+  // wall: the first takes the neighbours below and to the left, the second
+  // those above and to the right (Rosenfeld & Pfaltz 1966)
+  const auto at = [&](int ix, int iy) -> int { return geometry_.inside(ix, iy) ? d[geometry_.index(ix, iy)] : 0; };
+  for (int iy = 0; iy < h; ++iy) {
+    for (int ix = 0; ix < w; ++ix) {
+      const std::int32_t c = geometry_.index(ix, iy);
+      if (wall_[c] != 0) continue;
+      const int m = std::min({at(ix - 1, iy), at(ix - 1, iy - 1), at(ix, iy - 1), at(ix + 1, iy - 1)});
+      d[c] = static_cast<std::uint8_t>(std::min(m + 1, 255));
+    }
+  }
+  for (int iy = h - 1; iy >= 0; --iy) {
+    for (int ix = w - 1; ix >= 0; --ix) {
+      const std::int32_t c = geometry_.index(ix, iy);
+      if (wall_[c] != 0) continue;
+      const int m = std::min({at(ix + 1, iy), at(ix + 1, iy + 1), at(ix, iy + 1), at(ix - 1, iy + 1)});
+      d[c] = static_cast<std::uint8_t>(std::min<int>(d[c], m + 1));
+    }
+  }
+}
+
 std::vector<std::uint8_t> reachable_free_cells(const OccupancyGrid& grid,
                                                const std::vector<std::int32_t>& seeds) {
   const GridGeometry& g = grid.geometry();

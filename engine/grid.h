@@ -49,7 +49,10 @@ class OccupancyGrid {
     return !geometry_.inside(ix, iy) || wall_[geometry_.index(ix, iy)] != 0;
   }
   [[nodiscard]] bool is_wall_index(std::int32_t cell) const { return wall_[cell] != 0; }
-  void set_wall(int ix, int iy, bool wall) { wall_[geometry_.index(ix, iy)] = wall ? 1 : 0; }
+  void set_wall(int ix, int iy, bool wall) {
+    wall_[geometry_.index(ix, iy)] = wall ? 1 : 0;
+    clearance_.clear();
+  }
 
   /// One byte a cell, row-major from the bottom row: 1 wall, 0 free.
   [[nodiscard]] const std::vector<std::uint8_t>& cells() const { return wall_; }
@@ -59,9 +62,19 @@ class OccupancyGrid {
   /// (or leaves the grid).
   [[nodiscard]] bool disc_hits_wall(double x, double y, double radius_m) const;
 
+  /// Per cell, its distance to the nearest wall cell or the grid's edge, in
+  /// cells along the farther axis (the chessboard metric), at most 255: 0 on
+  /// a wall, 1 beside one or at the edge. Every cell less than c from a cell
+  /// of clearance c is free, so a ray can pass over them without looking.
+  /// Made by refresh_clearance() after the last change to the walls, which
+  /// set_wall() undoes; empty until then.
+  [[nodiscard]] const std::vector<std::uint8_t>& clearance() const { return clearance_; }
+  void refresh_clearance();
+
  private:
   GridGeometry geometry_;
-  std::vector<std::uint8_t> wall_;  // (height x width), 1 = wall
+  std::vector<std::uint8_t> wall_;       // (height x width), 1 = wall
+  std::vector<std::uint8_t> clearance_;  // (height x width) or empty
 };
 
 /// Rewrites the 4-connected region of cells equal to `from` that holds

@@ -73,6 +73,21 @@ class GridRay {
   /// Enters the next cell; false (and stays) when the ray ends here. Ties
   /// (the ray meets a cell corner exactly) step in x first.
   bool step() {
+    if (rx_ > 0 && ry_ > 0) {
+      // either crossing is within the limit: take the nearer by masks, not
+      // a branch (which of the two is next is what a branch predictor
+      // cannot learn about a ray)
+      const std::int64_t x = -static_cast<std::int64_t>(ex_ <= ey_);  // all ones: x
+      const int xi = static_cast<int>(x);
+      ix_ += sx_ & xi;
+      iy_ += sy_ & ~xi;
+      e_in_ = (ex_ & x) | (ey_ & ~x);
+      ex_ += cx_ & x;
+      ey_ += cy_ & ~x;
+      rx_ += x;
+      ry_ += ~x;
+      return true;
+    }
     if (ex_ <= ey_) {
       if (rx_ == 0) return false;
       --rx_;
@@ -89,6 +104,12 @@ class GridRay {
     return true;
   }
 
+  /// Steps until the ray ends, or has entered a cell outside the grid.
+  void run(const GridGeometry& g) {
+    while (g.inside(ix_, iy_) && step()) {
+    }
+  }
+
   /// Passes over the block of cells from this one to `ahead_x` cells further
   /// along x and `ahead_y` further along y (in the ray's directions), as if
   /// stepping: the ray enters the first cell past the block, and true; or,
@@ -100,12 +121,12 @@ class GridRay {
     const std::int64_t exit_y = ey_ + ky * cy_;
     if (exit_x <= exit_y) {
       // every y crossing before exit_x comes first (ties go to x)
-      const std::int64_t m = crossings_before(ey_, cy_, exit_x, false);
+      const std::int64_t m = crossings_before(ey_, cy_, inv_cy_, exit_x, false);
       const bool ends = kx == rx_;
       take(kx, m);
       return !ends && step();
     }
-    const std::int64_t n = crossings_before(ex_, cx_, exit_y, true);
+    const std::int64_t n = crossings_before(ex_, cx_, inv_cx_, exit_y, true);
     const bool ends = ky == ry_;
     take(n, ky);
     return !ends && step();
@@ -129,8 +150,10 @@ class GridRay {
     ry_ = to_y;
     cx_ = one * ady;
     cy_ = one * adx;
-    scale_ = g.resolution_m * std::ldexp(1.0, kDirBits - kPosBits) /
-             (static_cast<double>(adx) * static_cast<double>(ady));
+    const double q = 1.0 / (static_cast<double>(adx) * static_cast<double>(ady));
+    scale_ = g.resolution_m * std::ldexp(1.0, kDirBits - kPosBits) * q;
+    inv_cx_ = static_cast<double>(adx) * q * std::ldexp(1.0, -kPosBits);
+    inv_cy_ = static_cast<double>(ady) * q * std::ldexp(1.0, -kPosBits);
   }
 
   static std::int32_t component(double v) {
@@ -150,9 +173,11 @@ class GridRay {
 
   // how many of the crossings e, e + c, e + 2c, ... lie before `limit`
   // (at or before it, with `or_at`); exact, from a rounded first guess
-  static std::int64_t crossings_before(std::int64_t e, std::int64_t c, std::int64_t limit, bool or_at) {
+  // (inv_c about 1 / c)
+  static std::int64_t crossings_before(std::int64_t e, std::int64_t c, double inv_c, std::int64_t limit,
+                                       bool or_at) {
     if (or_at ? e > limit : e >= limit) return 0;
-    std::int64_t n = static_cast<std::int64_t>(static_cast<double>(limit - e) / static_cast<double>(c)) + 1;
+    std::int64_t n = static_cast<std::int64_t>(static_cast<double>(limit - e) * inv_c) + 1;
     const auto in = [&](std::int64_t k) { return or_at ? e + k * c <= limit : e + k * c < limit; };
     while (n > 1 && !in(n - 1)) --n;
     while (in(n)) ++n;
@@ -182,6 +207,7 @@ class GridRay {
   std::int64_t rx_ = 0, ry_ = 0;  // crossings left before the ray ends
   std::int64_t e_in_ = 0;         // where the ray entered its cell
   double scale_ = 0.0;            // metres a unit of the above
+  double inv_cx_ = 0.0, inv_cy_ = 0.0;  // about 1 / cx_, 1 / cy_
 };
 
 /// Visits, in order, every cell the ray origin + t * (dx, dy) enters for

@@ -329,7 +329,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       sensors::scan(world.sensor, world.grid, bodies, i, {s.x[i], s.y[i], s.theta[i]}, noise,
                     drop, static_cast<std::uint64_t>(k), out, s.neighbours[i]);
       s.neighbour_r[i] = sensors::body_reach_m(world.sensor, bodies);  // the sensor's query
-      s.tally[d].cells = static_cast<std::int64_t>(out.cells.size());
+      s.tally[d].cells = out.cells_entered();
       // the readings stay for control
       const std::size_t at = static_cast<std::size_t>(i) * s.beams;
       std::copy(out.range_m.begin(), out.range_m.end(), s.range_m.begin() + at);
@@ -562,7 +562,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   double map_bytes = 0, scan_bytes = 0, buffer_bytes = 0;
   for (const LocalMap& m : s.maps) map_bytes += m.memory_bytes();
   auto bytes_of = [](const Scan& sc) {
-    return static_cast<double>(sc.cells.capacity() * sizeof(ScanCell) + sc.end.capacity() * 4 +
+    return static_cast<double>(sc.dir.capacity() * sizeof(GridRay::Dir) + sc.end.capacity() * sizeof(BeamEnd) +
                                sc.range_m.capacity() * 8 + sc.hit.capacity());
   };
   for (const Scan& sc : s.slot_scans) scan_bytes += bytes_of(sc);  // (a thread's scratch not counted)

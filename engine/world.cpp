@@ -110,6 +110,7 @@ World prepare_world(const Spec& spec, OccupancyGrid grid, std::string map_label)
   w.spec = spec;
   w.map_label = std::move(map_label);
   w.grid = std::move(grid);
+  w.grid.refresh_clearance();
   w.start = start_positions(spec, w.grid, spec.robots);
   if (static_cast<std::int64_t>(w.start.size()) < spec.robots) {
     const SourceLocation at = spec.where("robots");

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 
 #include "engine/raycast.h"
 
@@ -61,14 +62,10 @@ double ray_circle(double ox, double oy, double dx, double dy, double cx, double 
 
 namespace {
 
-// the cells a ray enters for 0 <= t <= d, ignoring walls (noisy readings)
-void trace_cells(const GridGeometry& g, double ox, double oy, double dx, double dy, double d,
-                 ScanCells& cells) {
-  traverse_ray(g, ox, oy, dx, dy, d, [&](std::int32_t cell, double, int ix, int iy) {
-    cells.push_back(ScanCell::visited(cell, ix, iy));
-    return true;
-  });
-}
+// A ray passes a cell of at least this clearance by a leap over the square
+// it clears, and smaller ones a step at a time (a leap costs a few steps).
+constexpr int kLeapFrom = 3;
+
 
 }  // namespace
 
@@ -78,10 +75,12 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
   const BeamFan& fan = model.fan;
   const double max_range = fan.range_m;
   const GridGeometry& g = grid.geometry();
-  const std::uint8_t* wall = grid.cells().data();
+  if (grid.clearance().size() != grid.cells().size()) {
+    throw std::logic_error("sensors::scan: the grid's clearance is not made (OccupancyGrid::refresh_clearance)");
+  }
+  const std::uint8_t* clear = grid.clearance().data();
   out.reset(fan.size());
-  // a beam of length L enters at most (|dx| + |dy|) L / res + 3 cells
-  const std::size_t most_cells = static_cast<std::size_t>(2.0 * max_range / g.resolution_m) + 4;
+  out.origin = GridRay::origin(g, pose.x, pose.y);
   // robots whose body can meet a beam
   neighbours.clear();
   if (bodies.index != nullptr) {
@@ -124,42 +123,38 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
     fan.direction(ch, sh, k, dx, dy);
     const double t_robot = t_robot_[k];
     const double limit = std::min(max_range, t_robot);
-    // walk the ground truth to the first wall, keeping the cells entered
-    // (onto the scan, made room for the beam's largest cell count first:
-    // no capacity checks in the walk, and no copy after it)
-    const std::size_t first = out.cells.size();
-    out.cells.resize(first + most_cells);
-    ScanCell* const start = out.cells.data() + first;
-    ScanCell* w = start;
+    const GridRay::Dir dir = GridRay::dir(dx, dy);
+    // walk the ground truth to the first wall (or the edge), passing over
+    // the squares of cells that the clearance says are free
+    GridRay ray(g, out.origin, dir, limit);
     double d = limit;
     bool wall_hit = false;
-    traverse_ray(g, pose.x, pose.y, dx, dy, limit, [&](std::int32_t cell, double t, int ix, int iy) {
-      // (ScanCell::visited spelt out: through the call GCC lays this loop
-      // out about 10% slower, BM_Scan 6.35 against 5.77 us)
-      *w++ = cell < 0 ? ScanCell::edge() : ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)};
-      if (cell < 0 || wall[cell] != 0) {
-        d = t;
+    for (;;) {
+      const int ix = ray.ix(), iy = ray.iy();
+      const int c = g.inside(ix, iy) ? clear[g.index(ix, iy)] : 0;
+      if (c == 0) {
+        d = ray.t();
         wall_hit = true;
-        return false;
+        break;
       }
-      return true;
-    });
-    out.cells.resize(first + static_cast<std::size_t>(w - start));
+      if (!(c >= kLeapFrom ? ray.leap(c - 1, c - 1) : ray.step())) break;
+    }
+    BeamEnd end{ray.ix(), ray.iy()};
     std::uint8_t kind = wall_hit ? kHitWall : (t_robot <= max_range ? kHitRobot : kHitNone);
     // noise perturbs returns; a beam that met nothing stays a no-return
     if (!model.exact() && kind != kHitNone) {
       d = std::clamp(d + model.noise_sigma_m * noise.normal(tick, k), 0.0, max_range);
       if (d >= max_range) kind = kHitNone;
-      out.cells.resize(first);
-      trace_cells(g, pose.x, pose.y, dx, dy, d, out.cells);
+      // (noisy readings may pass walls: the cells up to d, or to the edge)
+      GridRay to_d(g, out.origin, dir, d);
+      to_d.run(g);
+      end = {to_d.ix(), to_d.iy()};
     }
-    if (model.dropout > 0.0 && dropout.uniform(tick, k) < model.dropout) {
-      kind = kHitDropped;
-      out.cells.resize(first);
-    }
+    if (model.dropout > 0.0 && dropout.uniform(tick, k) < model.dropout) kind = kHitDropped;
     out.range_m[k] = d;
     out.hit[k] = kind;
-    out.end[k] = static_cast<std::int32_t>(out.cells.size());
+    out.dir[k] = dir;
+    out.end[k] = end;
   }
 }
 

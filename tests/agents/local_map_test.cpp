@@ -16,35 +16,30 @@ namespace {
 
 const GridGeometry kGeo{100, 60, 0.02};
 
-ScanCell cell_at(int ix, int iy) {
-  return {static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)};
-}
-
-// a one-beam scan straight along +x from (0.51, 0.61), its cells traced as
-// the range sensor traces them
+// a one-beam scan straight along +x from (0.51, 0.61), its end cell found
+// as the range sensor finds it in open space
 Scan one_beam(double range, std::uint8_t hit) {
   Scan s;
   s.reset(1);
+  s.origin = GridRay::origin(kGeo, 0.51, 0.61);
+  s.dir[0] = GridRay::dir(1.0, 0.0);
   s.range_m[0] = range;
   s.hit[0] = hit;
-  if (hit != kHitDropped) {
-    traverse_ray(kGeo, 0.51, 0.61, 1.0, 0.0, range, [&](std::int32_t c, double, int ix, int iy) {
-      s.cells.push_back(ScanCell::visited(c, ix, iy));
-      return true;
-    });
-  }
-  s.end[0] = static_cast<std::int32_t>(s.cells.size());
+  GridRay ray(kGeo, s.origin, s.dir[0], range);
+  ray.run(kGeo);
+  s.end[0] = {ray.ix(), ray.iy()};
   return s;
 }
 
-// beams along row 30 from cell 25, each to its (last cell, hit)
+// beams along row 30 from the middle of cell 25, each to its (last cell, hit)
 Scan row_beams(std::initializer_list<std::pair<int, std::uint8_t>> beams) {
   Scan s;
   s.reset(static_cast<int>(beams.size()));
+  s.origin = GridRay::origin(kGeo, kGeo.center_x(25), kGeo.center_y(30));
   int k = 0;
   for (const auto& [last, hit] : beams) {
-    for (int ix = 25; ix <= last; ++ix) s.cells.push_back(cell_at(ix, 30));
-    s.end[k] = static_cast<std::int32_t>(s.cells.size());
+    s.dir[k] = GridRay::dir(1.0, 0.0);
+    s.end[k] = {last, 30};
     s.hit[k++] = hit;
   }
   return s;
@@ -210,6 +205,7 @@ OccupancyGrid cluttered(std::uint32_t seed) {
       for (int ix = x0; ix < x0 + side; ++ix) g.set_wall(ix, iy, true);
     }
   }
+  g.refresh_clearance();
   return g;
 }
 
@@ -281,12 +277,12 @@ TEST_CASE("skipping complete tiles changes no map and no change list", "[local_m
     for (int b = 0; b < static_cast<int>(scan.hit.size()); ++b) {
       robot_hits += scan.hit[b] == kHitRobot;
       dropped += scan.hit[b] == kHitDropped;
-      outside += scan.end[b] > scan.begin_of(b) && scan.cells[scan.end[b] - 1].outside();
-      for (int c = scan.begin_of(b); c + 1 < scan.end[b]; ++c) {
-        skipped += CompleteTilesProbe::complete(tracked[i], scan.cells[c].ix >> Tile::kShift,
-                                                scan.cells[c].iy >> Tile::kShift);
-      }
+      outside += scan.hit[b] != kHitDropped && !g.inside(scan.end[b].ix, scan.end[b].iy);
     }
+    for_each_scan_cell(scan, g, [&](int b, int ix, int iy) {
+      if (ix == scan.end[b].ix && iy == scan.end[b].iy) return;
+      skipped += CompleteTilesProbe::complete(tracked[i], ix >> Tile::kShift, iy >> Tile::kShift);
+    });
     std::vector<CellChange> with, without;
     tracked[i].integrate(scan, &with);
     plain[i].integrate(scan, &without);

@@ -2,6 +2,8 @@
 
 #include <catch2/catch.hpp>
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <random>
 
 #include "agents/local_map.h"
@@ -83,11 +85,14 @@ TEST_CASE("a tile's counts, frontier sums and frontier rows always match its cel
     // scans of short random beams (WALLs get freed again), joins both ways
     Scan scan;
     scan.reset(8);
+    scan.origin = GridRay::origin(geo, 0.2 + 3.6 * (rng() % 1000) / 1000.0, 0.2 + 2.0 * (rng() % 1000) / 1000.0);
     for (int k = 0; k < 8; ++k) {
-      const int x = static_cast<int>(rng() % 190), y = static_cast<int>(rng() % 120);
-      for (int c = 0; c < 1 + static_cast<int>(rng() % 9); ++c) scan.cells.push_back({static_cast<std::uint16_t>(x + c), static_cast<std::uint16_t>(y)});
+      const double a = (rng() % 3600) * std::numbers::pi / 1800;
+      scan.dir[k] = GridRay::dir(std::cos(a), std::sin(a));
+      GridRay ray(geo, scan.origin, scan.dir[k], 0.02 * (1 + rng() % 9));
+      ray.run(geo);
+      scan.end[k] = {ray.ix(), ray.iy()};
       scan.hit[k] = rng() % 3 == 0 ? kHitWall : kHitNone;
-      scan.end[k] = static_cast<std::int32_t>(scan.cells.size());
     }
     (step % 2 ? a : b).integrate(scan, nullptr);
     if (step % 7 == 0) a.join(b, nullptr);

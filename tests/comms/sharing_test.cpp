@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <map>
+#include <numbers>
 #include <random>
 
 #include "engine/parallel.h"
@@ -19,36 +21,37 @@ void check_reference_counts(const std::vector<LocalMap>& maps) {
   for (const auto& [t, n] : holders) REQUIRE(t->refs.load() == n);
 }
 
-// a scan of beams of random cells near a random point, into `map` and its
-// dense copy by the model's rules (so WALLs can be freed again, as with
-// noise); returns how many WALLs it freed
+// a scan of short beams in random directions from a random point (to the
+// grid's edge at most), into `map` and its dense copy by the model's rules
+// (so WALLs can be freed again, as with noise); returns how many WALLs it
+// freed
 long scan_randomly(std::mt19937& rng, const GridGeometry& geo, LocalMap& map, std::vector<std::uint8_t>& dense) {
   Scan scan;
   scan.reset(6);
-  const int cx = rng() % geo.width, cy = rng() % geo.height;
+  scan.origin = GridRay::origin(geo, (rng() % (100 * geo.width)) * geo.resolution_m / 100,
+                                (rng() % (100 * geo.height)) * geo.resolution_m / 100);
   for (int b = 0; b < 6; ++b) {
-    const int len = 1 + static_cast<int>(rng() % 6);
-    for (int k = 0; k < len; ++k) {
-      const int x = std::clamp(cx + static_cast<int>(rng() % 9) - 4, 0, geo.width - 1);
-      const int y = std::clamp(cy + static_cast<int>(rng() % 9) - 4, 0, geo.height - 1);
-      scan.cells.push_back({static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y)});
-    }
+    const double a = (rng() % 3600) * std::numbers::pi / 1800;
+    scan.dir[b] = GridRay::dir(std::cos(a), std::sin(a));
+    GridRay ray(geo, scan.origin, scan.dir[b], geo.resolution_m * (rng() % 600) / 100);
+    ray.run(geo);
+    scan.end[b] = {ray.ix(), ray.iy()};
     scan.hit[b] = rng() % 2 ? kHitWall : kHitNone;
-    scan.end[b] = static_cast<std::int32_t>(scan.cells.size());
   }
   map.integrate(scan, nullptr);
   long drops = 0;
-  for (int b = 0; b < 6; ++b) {
-    const int first = scan.begin_of(b), last = scan.end[b] - 1;
-    for (int c = first; c < last; ++c) {
-      const std::int32_t cell = geo.index(scan.cells[c].ix, scan.cells[c].iy);
-      drops += dense[cell] == kWall;
-      dense[cell] = kFree;
+  for_each_scan_cell(scan, geo, [&](int b, int ix, int iy) {
+    if (!geo.inside(ix, iy)) return;  // (a beam's end at the edge)
+    std::uint8_t& c = dense[geo.index(ix, iy)];
+    if (ix != scan.end[b].ix || iy != scan.end[b].iy) {
+      drops += c == kWall;
+      c = kFree;
+    } else if (scan.hit[b] == kHitWall) {
+      c = kWall;
+    } else if (c == kUnknown) {
+      c = kFrontier;
     }
-    std::uint8_t& e = dense[geo.index(scan.cells[last].ix, scan.cells[last].iy)];
-    if (scan.hit[b] == kHitWall) e = kWall;
-    else if (e == kUnknown) e = kFrontier;
-  }
+  });
   return drops;
 }
 }  // namespace

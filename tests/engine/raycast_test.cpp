@@ -2,7 +2,10 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <array>
 #include <numbers>
+#include <random>
+#include <vector>
 
 #include "sensors/range_sensor.h"
 
@@ -79,4 +82,59 @@ TEST_CASE("ray-circle intersection is exact", "[raycast]") {
   CHECK(t == Approx(1.0 - std::sqrt(0.06 * 0.06 - 0.03 * 0.03)).epsilon(1e-12));
   CHECK(std::isinf(sensors::ray_circle(0, 0.07, 1, 0, 1.0, 0.0, 0.06)));  // passes by
   CHECK(std::isinf(sensors::ray_circle(0, 0, -1, 0, 1.0, 0.0, 0.06)));    // behind
+}
+
+TEST_CASE("a ray that leaps over blocks enters bitwise the cells and distances of one that steps", "[raycast]") {
+  const GridGeometry g{400, 400, 0.02};
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> u(0, 1);
+  long leaps = 0, ends_inside = 0;
+  for (int it = 0; it < 20000; ++it) {
+    double a = 2 * std::numbers::pi * u(rng);
+    double dx = std::cos(a), dy = std::sin(a);
+    if (it % 7 == 0) {  // along an axis, and from a cell's edge or corner
+      dx = std::round(dx);
+      dy = dx != 0.0 ? 0.0 : std::copysign(1.0, dy);
+    }
+    const double ox = it % 5 == 0 ? 0.02 * (100 + it % 13) : 2 + 4 * u(rng);
+    const double oy = it % 5 == 0 ? 0.02 * (100 + it % 11) : 2 + 4 * u(rng);
+    const double limit = 2.0 * u(rng);
+    const GridRay::Origin o = GridRay::origin(g, ox, oy);
+    const GridRay::Dir d = GridRay::dir(dx, dy);
+    // the cells and entry distances by steps alone
+    std::vector<std::array<double, 3>> path;
+    GridRay r(g, o, d, limit);
+    do {
+      path.push_back({static_cast<double>(r.ix()), static_cast<double>(r.iy()), r.t()});
+    } while (r.step());
+    REQUIRE(path.back()[2] <= limit);
+    // random leaps and steps land on cells of the path, in order, at the
+    // same distances, and end in its last cell
+    GridRay q(g, o, d, limit);
+    std::size_t at = 0;
+    for (bool go = true; go;) {
+      while (at < path.size() && (path[at][0] != q.ix() || path[at][1] != q.iy())) ++at;
+      REQUIRE(at < path.size());
+      REQUIRE(path[at][2] == q.t());
+      const bool leap = rng() % 2 == 0;
+      const int ahead_x = static_cast<int>(rng() % 9), ahead_y = static_cast<int>(rng() % 9);
+      leaps += leap;
+      const std::size_t was = at;
+      go = leap ? q.leap(ahead_x, ahead_y) : q.step();
+      ends_inside += !go && (q.ix() != path[was][0] || q.iy() != path[was][1]);
+    }
+    REQUIRE((q.ix() == path.back()[0] && q.iy() == path.back()[1] && q.t() == path.back()[2]));
+    // a ray to the path's end cell steps along the same path
+    GridRay e(g, o, d, static_cast<int>(path.back()[0]), static_cast<int>(path.back()[1]));
+    for (std::size_t k = 0;; ++k) {
+      REQUIRE((e.ix() == path[k][0] && e.iy() == path[k][1]));
+      if (e.at_end()) {
+        REQUIRE(k + 1 == path.size());
+        break;
+      }
+      REQUIRE(e.step());
+    }
+  }
+  CHECK(leaps > 50000);
+  CHECK(ends_inside > 1000);  // leaps that the ray's end cut short
 }

@@ -22,6 +22,7 @@ OccupancyGrid box() {
       g.set_wall(199 - t, i, true);
     }
   }
+  g.refresh_clearance();
   return g;
 }
 
@@ -120,7 +121,8 @@ TEST_CASE("range noise and dropout are seeded, reproducible and of the set size"
 }
 
 TEST_CASE("robot hits equal trying every body on every beam, in dense swarms", "[sensor]") {
-  const OccupancyGrid g(GridGeometry{400, 400, 0.02});
+  OccupancyGrid g(GridGeometry{400, 400, 0.02});
+  g.refresh_clearance();
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> pos(2.5, 5.5), ang(-std::numbers::pi, std::numbers::pi);
   for (const RangeSensorModel& m : {model(), RangeSensorModel{BeamFan(12, -0.6, 0.1, 2.0), 0.06, 0, 0},
