@@ -268,6 +268,42 @@ std::vector<std::uint8_t> LocalMap::dense() const {
 
 namespace {
 
+// A cell's word with its in-tile bits masked off: the same for every cell of
+// one tile, so it tells the tile by one compare
+constexpr std::uint32_t kTileKeyMask = ~((Tile::kSize - 1u) << 16 | (Tile::kSize - 1u));
+std::uint32_t tile_key(const ScanCell& c) { return c.word() & kTileKeyMask; }
+
+// The first of cells[c, last) (c < last) outside the tile of cells[c]: a
+// beam's listed cells in one tile are a run
+int skip_tile(const ScanCell* cells, int c, int last) {
+  const std::uint32_t key = tile_key(cells[c]);
+  ++c;
+#ifdef __SSE2__
+  const __m128i mask = _mm_set1_epi32(static_cast<int>(kTileKeyMask));
+  const __m128i want = _mm_set1_epi32(static_cast<int>(key));
+  for (; c + 4 <= last; c += 4) {
+    __m128i v;
+    std::memcpy(&v, cells + c, 16);  // four words (ScanCell's layout is asserted)
+    const int eq = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(v, mask), want)));
+    if (eq != 0xF) return c + std::countr_one(static_cast<unsigned>(eq));
+  }
+#endif
+  while (c < last && tile_key(cells[c]) == key) ++c;
+  return c;
+}
+
+// The first of cells[c, last) that lies outside the tile with key `key`
+// (whose rows are `rows`) or is not FREE there: integrate's run of cells
+// with nothing to do. (Four cells at a time with AVX2, their rows gathered,
+// was measured slower: map phase 0.84 against 0.73 s, 100 robots.)
+int free_run(const ScanCell* cells, int c, int last, const std::uint64_t* rows, std::uint32_t key) {
+  for (; c < last && tile_key(cells[c]) == key; ++c) {
+    const ScanCell cell = cells[c];
+    if (((rows[cell.iy & (Tile::kSize - 1)] >> (2 * (cell.ix & (Tile::kSize - 1)))) & 3u) != kFree) break;
+  }
+  return c;
+}
+
 // whether `next` holds WALL in a cell where `old` (null: all UNKNOWN) does
 // not: most merged tiles gain no wall, and this asks without a branch a row
 bool gains_walls(const Tile* old, const Tile& next) {
@@ -298,62 +334,71 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
   ++version_;
   Writer w(*this, changes);
   const int beams = static_cast<int>(scan.hit.size());
-  // the rows the beams pass in tiles that are not complete, every few cells
-  // along the line from the origin's cell to each end cell (near enough to
-  // the ray's cells), fetched first, so those misses overlap instead of
-  // waiting one after another
-  if (fetch_ahead_) {
-    const int ox = static_cast<int>(scan.origin.x >> GridRay::kPosBits);
-    const int oy = static_cast<int>(scan.origin.y >> GridRay::kPosBits);
-    for (int k = 0; k < beams; ++k) {
-      const BeamEnd e = scan.end[k];
-      if (scan.hit[k] == kHitDropped) continue;
-      const int ex = std::clamp(e.ix, 0, geometry_.width - 1), ey = std::clamp(e.iy, 0, geometry_.height - 1);
-      const int n = std::max(std::abs(ex - ox), std::abs(ey - oy));
-      const float fx = n > 0 ? static_cast<float>(ex - ox) / static_cast<float>(n) : 0.0f;
-      const float fy = n > 0 ? static_cast<float>(ey - oy) / static_cast<float>(n) : 0.0f;
-      for (int s = 0; s <= n; s += 8) {
-        const int ix = ox + static_cast<int>(fx * static_cast<float>(s));
-        const int iy = oy + static_cast<int>(fy * static_cast<float>(s));
-        if (complete(ix >> Tile::kShift, iy >> Tile::kShift)) continue;
-        if (const std::uint64_t* r = peek_rows(ix >> Tile::kShift, iy >> Tile::kShift); r != nullptr) {
-          __builtin_prefetch(r + (iy & (Tile::kSize - 1)));
-        }
-      }
-    }
+  // the tiles the listed cells lie in, looked up and their rows fetched
+  // first, so those lookups overlap instead of waiting one after another
+  const int cells = fetch_ahead_ ? static_cast<int>(scan.cells.size()) : 0;
+  for (int c = 0; c < cells; c += 16) {
+    const int ix = scan.cells[c].ix, iy = scan.cells[c].iy;
+    if (complete(ix >> Tile::kShift, iy >> Tile::kShift)) continue;
+    const std::uint64_t* r = peek_rows(ix >> Tile::kShift, iy >> Tile::kShift);
+    if (r != nullptr) __builtin_prefetch(r + (iy & (Tile::kSize - 1)));
   }
   static constexpr std::array<std::uint64_t, Tile::kSize> kNoTile{};
   constexpr int kLast = Tile::kSize - 1;
   for (int k = 0; k < beams; ++k) {
     if (scan.hit[k] == kHitDropped) continue;
-    GridRay ray = scan.ray(geometry_, k);
-    // the cells before the end: most are FREE already, so look at the
-    // tile's rows directly and go through the writer only for a cell that
-    // changes; leap over a complete tile. A tile not yet made reads as
-    // all-UNKNOWN rows
-    while (!ray.at_end()) {
-      const int tx = ray.ix() >> Tile::kShift, ty = ray.iy() >> Tile::kShift;
-      if (complete(tx, ty)) {
-        // to the tile's far edges along the ray (cells of a complete tile
-        // that lie outside the grid are never walked: the ray ends first)
-        const int ahead_x = ray.step_x() > 0 ? kLast - (ray.ix() & kLast) : ray.ix() & kLast;
-        const int ahead_y = ray.step_y() > 0 ? kLast - (ray.iy() & kLast) : ray.iy() & kLast;
-        ray.leap(ahead_x, ahead_y);
-        continue;
-      }
-      const std::uint64_t* r = peek_rows(tx, ty);
-      if (r == nullptr) r = kNoTile.data();
-      do {
-        const int ix = ray.ix(), iy = ray.iy();
-        if (((r[iy & kLast] >> (2 * (ix & kLast))) & 3u) != kFree) {
-          // the write may make or copy the tile
-          w.set(ix, iy, kFree);
-          r = peek_rows(tx, ty);
+    if (scan.unlisted) {
+      GridRay ray = scan.ray(geometry_, k);
+      // the cells before the end: most are FREE already, so look at the
+      // tile's rows directly and go through the writer only for a cell that
+      // changes; leap over a complete tile. A tile not yet made reads as
+      // all-UNKNOWN rows
+      while (!ray.at_end()) {
+        const int tx = ray.ix() >> Tile::kShift, ty = ray.iy() >> Tile::kShift;
+        if (complete(tx, ty)) {
+          // to the tile's far edges along the ray (cells of a complete tile
+          // that lie outside the grid are never walked: the ray ends first)
+          ray.leap(ray.to_block_edge_x(kLast), ray.to_block_edge_y(kLast));
+          continue;
         }
-        ray.step();
-      } while (!ray.at_end() && (ray.ix() >> Tile::kShift) == tx && (ray.iy() >> Tile::kShift) == ty);
+        const std::uint64_t* r = peek_rows(tx, ty);
+        if (r == nullptr) r = kNoTile.data();
+        do {
+          const int ix = ray.ix(), iy = ray.iy();
+          if (((r[iy & kLast] >> (2 * (ix & kLast))) & 3u) != kFree) {
+            // the write may make or copy the tile
+            w.set(ix, iy, kFree);
+            r = peek_rows(tx, ty);
+          }
+          ray.step();
+        } while (!ray.at_end() && (ray.ix() >> Tile::kShift) == tx && (ray.iy() >> Tile::kShift) == ty);
+      }
+    } else {
+      // the listed cells before the end (the sensor left out only tiles this
+      // map held complete): most are FREE already, so look at the tile's rows
+      // directly and go through the writer only for a cell that changes; pass
+      // over a complete tile's cells (complete since the scan was taken). A
+      // tile not yet made reads as all-UNKNOWN rows; the tile is told by one
+      // compare of its key
+      const ScanCell* cell = scan.cells.data();
+      const int last = scan.listed[k];
+      for (int c = scan.first_listed(k); c < last;) {
+        const int tx = cell[c].ix >> Tile::kShift, ty = cell[c].iy >> Tile::kShift;
+        if (complete(tx, ty)) {
+          c = skip_tile(cell, c, last);
+          continue;
+        }
+        const std::uint64_t* r = peek_rows(tx, ty);
+        const std::uint32_t key = tile_key(cell[c]);
+        c = free_run(cell, c, last, r == nullptr ? kNoTile.data() : r, key);
+        if (c == last || tile_key(cell[c]) != key) continue;  // the run ends at the next tile
+        // a cell to free; the write may make or copy the tile, so the next
+        // cell looks its tile up again
+        w.set(cell[c].ix, cell[c].iy, kFree);
+        ++c;
+      }
     }
-    const int ix = ray.ix(), iy = ray.iy();
+    const int ix = scan.end[k].ix, iy = scan.end[k].iy;
     if (!geometry_.inside(ix, iy)) continue;  // the edge of the world
     if (scan.hit[k] == kHitWall) {
       w.set(ix, iy, kWall);

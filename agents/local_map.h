@@ -64,6 +64,8 @@ struct TileUpdate {
   }
 };
 
+static_assert(TileSkip::kShift == Tile::kShift);
+
 struct CompleteTilesProbe;  // tests' and benchmarks' view of complete tiles (complete_tiles_probe.h)
 
 class LocalMap {
@@ -238,6 +240,13 @@ class LocalMap {
     free_cells_ = free_cells.data();
   }
 
+  /// For the sensor: this map's complete tiles, whose cells a scan that
+  /// this map takes need not list (sensors::scan). Valid while the map does
+  /// not change (a map that changes while its scans are taken gets scans
+  /// that list no cell: TileSkip::all).
+  [[nodiscard]] TileSkip complete_tiles() const {
+    return {this, [](const void* m, int tx, int ty) { return static_cast<const LocalMap*>(m)->complete(tx, ty); }};
+  }
   /// Whether integrate() first fetches the rows of every tile the scan
   /// passes (on by default): that pays for a robot's own map, which the
   /// caches let go of between its steps, not for the global map, which

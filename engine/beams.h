@@ -2,12 +2,15 @@
 // The geometry of a range-sensor fan, shared by the sensor that produces a
 // scan and the local map that consumes it: both must trace the same rays.
 
+#include <bit>
 #include <cmath>
-#include <cstdlib>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
+#include <type_traits>
 #include <vector>
 
+#include "engine/no_init_allocator.h"
 #include "engine/raycast.h"
 
 namespace swarmex {
@@ -49,25 +52,67 @@ struct BeamEnd {
   std::int32_t iy;
 };
 
+/// A grid cell inside the grid, by column and row (grids have at most
+/// 65,534 cells a side).
+struct ScanCell {
+  // no default values: a trivial type, which a scan's cell vector leaves
+  // uninitialised as it grows (NoInitAllocator)
+  std::uint16_t ix;
+  std::uint16_t iy;
+  /// iy << 16 | ix: one word, as the cell sits in memory (see below)
+  [[nodiscard]] std::uint32_t word() const {
+    return static_cast<std::uint32_t>(iy) << 16 | static_cast<std::uint32_t>(ix);
+  }
+};
+// so a run of cells can be read as words, four to a 16-byte load
+static_assert(sizeof(ScanCell) == 4 && offsetof(ScanCell, ix) == 0 && offsetof(ScanCell, iy) == 2 &&
+              std::endian::native == std::endian::little);
+static_assert(std::is_trivial_v<ScanCell>);
+
+/// (room made for a beam's largest cell count is not cleared)
+using ScanCells = std::vector<ScanCell, NoInitAllocator<ScanCell>>;
+
+/// The map tiles (32 x 32 cells) whose cells a scan need not list: those
+/// the map it feeds holds complete (LocalMap::complete_tiles). The sensor
+/// asks once for each tile a beam enters. Empty: every cell is listed.
+/// all(): none is, and the map walks the beams itself (LocalMap::integrate),
+/// for a map that changes while its scans are taken (the global map).
+struct TileSkip {
+  static constexpr int kShift = 5;  ///< cells a tile side, as a shift (Tile::kShift)
+  const void* of = nullptr;
+  bool (*skip)(const void* of, int tx, int ty) = nullptr;
+  bool every = false;
+  [[nodiscard]] static TileSkip all() { return {nullptr, nullptr, true}; }
+  [[nodiscard]] bool operator()(int tx, int ty) const { return every || (skip != nullptr && skip(of, tx, ty)); }
+};
+
 /// One scan, as the sensor produced it: per beam its reading, the rounded
-/// direction it was traced along from the scan's rounded origin, and the
-/// cell it ended in (a wall, a robot, the edge, or where its range ran out).
-/// The cells before the end are those a GridRay from the origin along the
-/// direction enters on its way to the end cell, so the local map walks them
-/// itself, passing over what it need not visit. Dropped beams have no cells.
+/// direction it was traced along from the scan's rounded origin, the cell
+/// it ended in (a wall, a robot, the edge, or where its range ran out),
+/// and, in order, the cells it entered before that end which lie in tiles
+/// the sensor was not told to skip. Every cell before the end is one a
+/// GridRay from the origin along the direction enters on its way to the
+/// end cell (for_each_scan_cell). Dropped beams have no cells.
 struct Scan {
   GridRay::Origin origin{};
   std::vector<double> range_m;      // (beams) distance to the end point
   std::vector<std::uint8_t> hit;    // (beams) BeamHit
   std::vector<GridRay::Dir> dir;    // (beams)
   std::vector<BeamEnd> end;         // (beams)
+  ScanCells cells;                  // (listed cells of every beam) in beam order
+  std::vector<std::int32_t> listed; // (beams) one past each beam's last listed cell in `cells`
+  bool unlisted = false;            // no cell listed (TileSkip::all): the map walks the beams
 
   void reset(int beams) {
     range_m.assign(beams, 0.0);
     hit.assign(beams, kHitNone);
     dir.assign(beams, GridRay::Dir{1, 1});
     end.assign(beams, BeamEnd{0, 0});
+    cells.clear();
+    listed.assign(beams, 0);
+    unlisted = false;
   }
+  [[nodiscard]] int first_listed(int k) const { return k == 0 ? 0 : listed[k - 1]; }
   /// The cells beam k entered, its end cell included (0 when dropped).
   [[nodiscard]] std::int64_t cells_entered(int k) const {
     if (hit[k] == kHitDropped) return 0;
@@ -97,6 +142,21 @@ void for_each_scan_cell(const Scan& scan, const GridGeometry& g, Visit&& visit) 
       visit(k, ray.ix(), ray.iy());
       if (!ray.step()) break;
     }
+  }
+}
+
+/// Lists every cell before each beam's end in `scan.cells`, as a scan taken
+/// with no tiles to skip lists them (for scans made by hand).
+inline void list_every_cell(Scan& scan, const GridGeometry& g) {
+  scan.cells.clear();
+  for_each_scan_cell(scan, g, [&](int k, int ix, int iy) {
+    if (ix != scan.end[k].ix || iy != scan.end[k].iy) {
+      scan.cells.push_back(ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)});
+    }
+    scan.listed[k] = static_cast<std::int32_t>(scan.cells.size());
+  });
+  for (int k = 0; k < static_cast<int>(scan.hit.size()); ++k) {
+    if (scan.hit[k] == kHitDropped) scan.listed[k] = k == 0 ? 0 : scan.listed[k - 1];
   }
 }
 

@@ -26,6 +26,8 @@ class GridRay {
  public:
   static constexpr int kPosBits = 20;  ///< fixed-point bits a cell of the origin
   static constexpr int kDirBits = 24;  ///< fixed-point bits of a unit direction
+  static constexpr double kPosScale = static_cast<double>(std::int64_t{1} << kPosBits);
+  static constexpr double kDirScale = static_cast<double>(std::int64_t{1} << kDirBits);
   /// An origin in 2^-kPosBits cells.
   struct Origin {
     std::int64_t x;
@@ -40,8 +42,9 @@ class GridRay {
   };
 
   [[nodiscard]] static Origin origin(const GridGeometry& g, double ox_m, double oy_m) {
-    const double s = std::ldexp(1.0, kPosBits) / g.resolution_m;
-    return {std::llround(ox_m * s), std::llround(oy_m * s)};
+    // (rounded towards zero: one instruction, where llround is a call)
+    const double s = kPosScale / g.resolution_m;
+    return {static_cast<std::int64_t>(ox_m * s), static_cast<std::int64_t>(oy_m * s)};
   }
   /// (dx, dy) a unit vector
   [[nodiscard]] static Dir dir(double dx, double dy) {
@@ -63,45 +66,61 @@ class GridRay {
 
   [[nodiscard]] int ix() const { return ix_; }
   [[nodiscard]] int iy() const { return iy_; }
-  [[nodiscard]] int step_x() const { return sx_; }
-  [[nodiscard]] int step_y() const { return sy_; }
+  /// Cells from this one to the far edge (along the ray) of its aligned
+  /// block of `mask` + 1 cells a side (a power of two), per axis.
+  [[nodiscard]] int to_block_edge_x(int mask) const { return sx_ > 0 ? mask - (ix_ & mask) : ix_ & mask; }
+  [[nodiscard]] int to_block_edge_y(int mask) const { return sy_ > 0 ? mask - (iy_ & mask) : iy_ & mask; }
   /// Whether the ray ends in the cell it is in.
   [[nodiscard]] bool at_end() const { return (rx_ | ry_) == 0; }
   /// Distance (metres) from the origin to where the ray entered its cell.
-  [[nodiscard]] double t() const { return static_cast<double>(e_in_) * scale_; }
+  [[nodiscard]] double t() const {
+    // the later of each axis's last crossing (none yet: the origin, 0)
+    return static_cast<double>(std::max<std::int64_t>({ex_ - cx_, ey_ - cy_, 0})) * scale_;
+  }
 
   /// Enters the next cell; false (and stays) when the ray ends here. Ties
   /// (the ray meets a cell corner exactly) step in x first.
-  bool step() {
-    if (rx_ > 0 && ry_ > 0) {
-      // either crossing is within the limit: take the nearer by masks, not
-      // a branch (which of the two is next is what a branch predictor
-      // cannot learn about a ray)
-      const std::int64_t x = -static_cast<std::int64_t>(ex_ <= ey_);  // all ones: x
-      const int xi = static_cast<int>(x);
-      ix_ += sx_ & xi;
-      iy_ += sy_ & ~xi;
-      e_in_ = (ex_ & x) | (ey_ & ~x);
-      ex_ += cx_ & x;
-      ey_ += cy_ & ~x;
-      rx_ += x;
-      ry_ += ~x;
-      return true;
-    }
+  [[gnu::always_inline]] bool step() {
     if (ex_ <= ey_) {
       if (rx_ == 0) return false;
       --rx_;
       ix_ += sx_;
-      e_in_ = ex_;
       ex_ += cx_;
     } else {
       if (ry_ == 0) return false;
       --ry_;
       iy_ += sy_;
-      e_in_ = ey_;
       ey_ += cy_;
     }
     return true;
+  }
+
+  /// Enters the next cell, which the ray is known to reach (steps_within):
+  /// step() without its tests of the end, which come back in settle().
+  [[gnu::always_inline]] void advance() {
+    if (ex_ <= ey_) {
+      ix_ += sx_;
+      ex_ += cx_;
+    } else {
+      iy_ += sy_;
+      ey_ += cy_;
+    }
+  }
+  /// After advance()s from cell (ix0, iy0): the crossings left.
+  void settle(int ix0, int iy0) {
+    rx_ -= std::abs(ix_ - ix0);
+    ry_ -= std::abs(iy_ - iy0);
+  }
+
+  /// How many steps the ray takes before it would leave the block of cells
+  /// from this one to `ahead_x` cells further along x and `ahead_y` along y
+  /// (or before it ends, when that comes first).
+  [[nodiscard]] std::int64_t steps_within(int ahead_x, int ahead_y) const {
+    const std::int64_t kx = std::min<std::int64_t>(ahead_x, rx_);
+    const std::int64_t ky = std::min<std::int64_t>(ahead_y, ry_);
+    const std::int64_t exit_x = ex_ + kx * cx_, exit_y = ey_ + ky * cy_;
+    if (exit_x <= exit_y) return kx + crossings_before(ey_, cy_, inv_cy_, exit_x, false);
+    return ky + crossings_before(ex_, cx_, inv_cx_, exit_y, true);
   }
 
   /// Steps until the ray ends, or has entered a cell outside the grid.
@@ -114,7 +133,7 @@ class GridRay {
   /// along x and `ahead_y` further along y (in the ray's directions), as if
   /// stepping: the ray enters the first cell past the block, and true; or,
   /// when the ray ends inside the block, it stays in its last cell, and false.
-  bool leap(int ahead_x, int ahead_y) {
+  [[gnu::always_inline]] bool leap(int ahead_x, int ahead_y) {
     const std::int64_t kx = std::min<std::int64_t>(ahead_x, rx_);
     const std::int64_t ky = std::min<std::int64_t>(ahead_y, ry_);
     const std::int64_t exit_x = ex_ + kx * cx_;  // the kx-th x crossing from here
@@ -151,13 +170,13 @@ class GridRay {
     cx_ = one * ady;
     cy_ = one * adx;
     const double q = 1.0 / (static_cast<double>(adx) * static_cast<double>(ady));
-    scale_ = g.resolution_m * std::ldexp(1.0, kDirBits - kPosBits) * q;
-    inv_cx_ = static_cast<double>(adx) * q * std::ldexp(1.0, -kPosBits);
-    inv_cy_ = static_cast<double>(ady) * q * std::ldexp(1.0, -kPosBits);
+    scale_ = g.resolution_m * (kDirScale / kPosScale) * q;
+    inv_cx_ = static_cast<double>(adx) * q / kPosScale;
+    inv_cy_ = static_cast<double>(ady) * q / kPosScale;
   }
 
   static std::int32_t component(double v) {
-    const auto q = static_cast<std::int32_t>(std::lround(v * std::ldexp(1.0, kDirBits)));
+    const auto q = static_cast<std::int32_t>(v * kDirScale);  // (towards zero)
     return q != 0 ? q : (v < 0.0 || std::signbit(v) ? -1 : 1);
   }
 
@@ -165,16 +184,16 @@ class GridRay {
   // in 2^-kPosBits cells along it) that lie within `cells` of the origin
   static std::int64_t crossings_within(double cells, std::int64_t a, std::int64_t first) {
     // a crossing at distance s along the axis is s * 2^(kDirBits - kPosBits) / a cells away
-    const double reach = cells * static_cast<double>(a) * std::ldexp(1.0, kPosBits - kDirBits);
+    const double reach = cells * static_cast<double>(a) * (kPosScale / kDirScale);
     if (reach < static_cast<double>(first)) return 0;
-    const double n = std::floor((reach - static_cast<double>(first)) * std::ldexp(1.0, -kPosBits)) + 1;
-    return static_cast<std::int64_t>(std::min(n, 1e9));
+    // (not negative: rounding towards zero is the floor)
+    return static_cast<std::int64_t>(std::min((reach - static_cast<double>(first)) / kPosScale, 1e9)) + 1;
   }
 
   // how many of the crossings e, e + c, e + 2c, ... lie before `limit`
   // (at or before it, with `or_at`); exact, from a rounded first guess
   // (inv_c about 1 / c)
-  static std::int64_t crossings_before(std::int64_t e, std::int64_t c, double inv_c, std::int64_t limit,
+  [[gnu::always_inline]] static std::int64_t crossings_before(std::int64_t e, std::int64_t c, double inv_c, std::int64_t limit,
                                        bool or_at) {
     if (or_at ? e > limit : e >= limit) return 0;
     std::int64_t n = static_cast<std::int64_t>(static_cast<double>(limit - e) * inv_c) + 1;
@@ -185,17 +204,15 @@ class GridRay {
   }
 
   // n x crossings and m y crossings, in order
-  void take(std::int64_t n, std::int64_t m) {
+  [[gnu::always_inline]] void take(std::int64_t n, std::int64_t m) {
     if (n > 0) {
       ix_ += static_cast<int>(n) * sx_;
       rx_ -= n;
-      e_in_ = ex_ + (n - 1) * cx_;
       ex_ += n * cx_;
     }
     if (m > 0) {
       iy_ += static_cast<int>(m) * sy_;
       ry_ -= m;
-      e_in_ = std::max(e_in_, ey_ + (m - 1) * cy_);
       ey_ += m * cy_;
     }
   }
@@ -205,7 +222,6 @@ class GridRay {
   std::int64_t ex_ = 0, ey_ = 0;  // the next crossing of each axis
   std::int64_t cx_ = 0, cy_ = 0;  // from one crossing to the next
   std::int64_t rx_ = 0, ry_ = 0;  // crossings left before the ray ends
-  std::int64_t e_in_ = 0;         // where the ray entered its cell
   double scale_ = 0.0;            // metres a unit of the above
   double inv_cx_ = 0.0, inv_cy_ = 0.0;  // about 1 / cx_, 1 / cy_
 };

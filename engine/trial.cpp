@@ -326,8 +326,12 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       const RandomStream noise(seed, i, Purpose::range_noise);
       const RandomStream drop(seed, i, Purpose::beam_dropout);
       Scan& out = scan_of(d);
+      // the tiles whose cells the scan need not list: those complete in the
+      // robot's map; the global map, which changes while the scans are
+      // taken, walks the beams itself
+      const TileSkip skip = sharing == SharingMode::global ? TileSkip::all() : s.map_of(i).complete_tiles();
       sensors::scan(world.sensor, world.grid, bodies, i, {s.x[i], s.y[i], s.theta[i]}, noise,
-                    drop, static_cast<std::uint64_t>(k), out, s.neighbours[i]);
+                    drop, static_cast<std::uint64_t>(k), out, s.neighbours[i], skip);
       s.neighbour_r[i] = sensors::body_reach_m(world.sensor, bodies);  // the sensor's query
       s.tally[d].cells = out.cells_entered();
       // the readings stay for control
@@ -563,6 +567,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   for (const LocalMap& m : s.maps) map_bytes += m.memory_bytes();
   auto bytes_of = [](const Scan& sc) {
     return static_cast<double>(sc.dir.capacity() * sizeof(GridRay::Dir) + sc.end.capacity() * sizeof(BeamEnd) +
+                               sc.cells.capacity() * sizeof(ScanCell) + sc.listed.capacity() * 4 +
                                sc.range_m.capacity() * 8 + sc.hit.capacity());
   };
   for (const Scan& sc : s.slot_scans) scan_bytes += bytes_of(sc);  // (a thread's scratch not counted)

@@ -64,14 +64,84 @@ namespace {
 
 // A ray passes a cell of at least this clearance by a leap over the square
 // it clears, and smaller ones a step at a time (a leap costs a few steps).
-constexpr int kLeapFrom = 3;
+constexpr int kLeapFrom = 4;
 
+// Walks `ray` over the ground truth to the first wall or the edge (true,
+// the ray in that cell) or to its end (false), writing the cells it leaves
+// in tiles not to skip at w, and in tiles to skip passing over the squares
+// the clearance says are free. (A function of its own, with the ray in a
+// local: inside scan() the walk's state did not fit the registers, and the
+// spills doubled the cost a cell.)
+[[gnu::noinline]] bool walk_to_wall(const GridGeometry& g, const std::uint8_t* clear, const TileSkip& skip_tiles,
+                  GridRay& ray_io, ScanCell*& w_io) {
+  constexpr int kLast = (1 << TileSkip::kShift) - 1;
+  GridRay ray = ray_io;
+  ScanCell* w = w_io;
+  // (copies: for all the compiler knows, the cells written might alias g)
+  const unsigned width = static_cast<unsigned>(g.width), height = static_cast<unsigned>(g.height);
+  const auto in_grid = [&](int ix, int iy) {
+    return static_cast<unsigned>(ix) < width && static_cast<unsigned>(iy) < height;
+  };
+  const auto clearance = [&](int ix, int iy) {
+    return in_grid(ix, iy) ? clear[static_cast<std::size_t>(iy) * width + static_cast<unsigned>(ix)] : 0;
+  };
+  const auto finish = [&](bool wall) {
+    ray_io = ray;
+    w_io = w;
+    return wall;
+  };
+  if (skip_tiles.every) {  // no cell listed: leap over every clear square
+    for (;;) {
+      const int c = clearance(ray.ix(), ray.iy());
+      if (c == 0) return finish(true);
+      if (!(c >= kLeapFrom ? ray.leap(c - 1, c - 1) : ray.step())) return finish(false);
+    }
+  }
+  // a tile at a time: its cells on the ray's way, or leaps across it
+  for (;;) {
+    if (clearance(ray.ix(), ray.iy()) == 0) return finish(true);  // (and never ask about a tile off the grid)
+    const int tx = ray.ix() >> TileSkip::kShift, ty = ray.iy() >> TileSkip::kShift;
+    if (!skip_tiles(tx, ty)) {
+      // every cell, listed: the count is known, so no test a cell for the tile
+      const int ahead_x = ray.to_block_edge_x(kLast), ahead_y = ray.to_block_edge_y(kLast);
+      // (the steps that stay in the tile cannot end the ray; the one after
+      // them leaves the tile, or finds the end)
+      const int ix0 = ray.ix(), iy0 = ray.iy();
+      for (std::int64_t n = ray.steps_within(ahead_x, ahead_y); n > 0; --n) {
+        const int ix = ray.ix(), iy = ray.iy();
+        if (clearance(ix, iy) == 0) {
+          ray.settle(ix0, iy0);
+          return finish(true);
+        }
+        ray.advance();
+        *w++ = ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)};
+      }
+      ray.settle(ix0, iy0);
+      const int ix = ray.ix(), iy = ray.iy();
+      if (clearance(ix, iy) == 0) return finish(true);
+      if (!ray.step()) return finish(false);
+      // (the cell left, so never the end)
+      *w++ = ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)};
+      continue;
+    }
+    // no cell listed: leap over the clear squares, cut at the tile's far edges
+    do {
+      const int ix = ray.ix(), iy = ray.iy();
+      const int c = clearance(ix, iy);
+      if (c == 0) return finish(true);
+      const bool go = c >= kLeapFrom
+                          ? ray.leap(std::min(c - 1, ray.to_block_edge_x(kLast)), std::min(c - 1, ray.to_block_edge_y(kLast)))
+                          : ray.step();
+      if (!go) return finish(false);
+    } while ((ray.ix() >> TileSkip::kShift) == tx && (ray.iy() >> TileSkip::kShift) == ty);
+  }
+}
 
 }  // namespace
 
 void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotBodies& bodies,
           int self, const Pose& pose, const RandomStream& noise, const RandomStream& dropout,
-          std::uint64_t tick, Scan& out, std::vector<int>& neighbours) {
+          std::uint64_t tick, Scan& out, std::vector<int>& neighbours, const TileSkip& skip_tiles) {
   const BeamFan& fan = model.fan;
   const double max_range = fan.range_m;
   const GridGeometry& g = grid.geometry();
@@ -81,6 +151,9 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
   const std::uint8_t* clear = grid.clearance().data();
   out.reset(fan.size());
   out.origin = GridRay::origin(g, pose.x, pose.y);
+  out.unlisted = skip_tiles.every;
+  // a beam of length L enters at most (|dx| + |dy|) L / res + 3 cells
+  const std::size_t most_cells = static_cast<std::size_t>(2.0 * max_range / g.resolution_m) + 4;
   // robots whose body can meet a beam
   neighbours.clear();
   if (bodies.index != nullptr) {
@@ -124,33 +197,41 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
     const double t_robot = t_robot_[k];
     const double limit = std::min(max_range, t_robot);
     const GridRay::Dir dir = GridRay::dir(dx, dy);
-    // walk the ground truth to the first wall (or the edge), passing over
-    // the squares of cells that the clearance says are free
+    // walk the ground truth to the first wall (or the edge), listing the
+    // cells before it in tiles not to skip (onto the scan, made room for
+    // the beam's largest cell count first: no capacity checks in the walk),
+    // and in tiles to skip passing over the squares the clearance says are
+    // free
+    const std::size_t first = out.cells.size();
+    out.cells.resize(first + most_cells);
+    ScanCell* const start = out.cells.data() + first;
+    ScanCell* w = start;
     GridRay ray(g, out.origin, dir, limit);
     double d = limit;
-    bool wall_hit = false;
-    for (;;) {
-      const int ix = ray.ix(), iy = ray.iy();
-      const int c = g.inside(ix, iy) ? clear[g.index(ix, iy)] : 0;
-      if (c == 0) {
-        d = ray.t();
-        wall_hit = true;
-        break;
-      }
-      if (!(c >= kLeapFrom ? ray.leap(c - 1, c - 1) : ray.step())) break;
-    }
+    const bool wall_hit = walk_to_wall(g, clear, skip_tiles, ray, w);
+    if (wall_hit) d = ray.t();
+    out.cells.resize(first + static_cast<std::size_t>(w - start));
     BeamEnd end{ray.ix(), ray.iy()};
     std::uint8_t kind = wall_hit ? kHitWall : (t_robot <= max_range ? kHitRobot : kHitNone);
     // noise perturbs returns; a beam that met nothing stays a no-return
     if (!model.exact() && kind != kHitNone) {
       d = std::clamp(d + model.noise_sigma_m * noise.normal(tick, k), 0.0, max_range);
       if (d >= max_range) kind = kHitNone;
-      // (noisy readings may pass walls: the cells up to d, or to the edge)
+      // (noisy readings may pass walls: every cell up to d, or to the edge)
+      out.cells.resize(first);
       GridRay to_d(g, out.origin, dir, d);
-      to_d.run(g);
+      for (;;) {
+        const int ix = to_d.ix(), iy = to_d.iy();
+        if (!g.inside(ix, iy) || !to_d.step()) break;
+        if (!skip_tiles.every) out.cells.push_back(ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)});
+      }
       end = {to_d.ix(), to_d.iy()};
     }
-    if (model.dropout > 0.0 && dropout.uniform(tick, k) < model.dropout) kind = kHitDropped;
+    if (model.dropout > 0.0 && dropout.uniform(tick, k) < model.dropout) {
+      kind = kHitDropped;
+      out.cells.resize(first);
+    }
+    out.listed[k] = static_cast<std::int32_t>(out.cells.size());
     out.range_m[k] = d;
     out.hit[k] = kind;
     out.dir[k] = dir;

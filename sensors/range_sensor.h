@@ -48,12 +48,14 @@ struct RobotBodies {
   return model.fan.range_m + bodies.radius_m;
 }
 
-/// One scan for robot `self` at `pose` into `out`: each beam's reading and
-/// the cells it entered. Noise draws come from the streams at counter `tick`.
+/// One scan for robot `self` at `pose` into `out`: each beam's reading, end
+/// cell and the cells it entered before that, but those in the tiles
+/// `skip_tiles` names. Noise draws come from the streams at counter `tick`.
 /// On return `scratch_neighbours` holds the robots within body_reach_m of
 /// the pose (SpatialIndex::within), when `bodies` has an index.
 void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotBodies& bodies,
           int self, const Pose& pose, const RandomStream& noise, const RandomStream& dropout,
-          std::uint64_t tick, Scan& out, std::vector<int>& scratch_neighbours);
+          std::uint64_t tick, Scan& out, std::vector<int>& scratch_neighbours,
+          const TileSkip& skip_tiles = {});
 
 }  // namespace swarmex::sensors

@@ -28,6 +28,7 @@ Scan one_beam(double range, std::uint8_t hit) {
   GridRay ray(kGeo, s.origin, s.dir[0], range);
   ray.run(kGeo);
   s.end[0] = {ray.ix(), ray.iy()};
+  list_every_cell(s, kGeo);
   return s;
 }
 
@@ -42,6 +43,7 @@ Scan row_beams(std::initializer_list<std::pair<int, std::uint8_t>> beams) {
     s.end[k] = {last, 30};
     s.hit[k++] = hit;
   }
+  list_every_cell(s, kGeo);
   return s;
 }
 
@@ -246,7 +248,7 @@ TEST_CASE("skipping complete tiles changes no map and no change list", "[local_m
   const int robots = 2;
   LocalMap tracking(g);
   tracking.track_complete(free_cells);
-  std::vector<LocalMap> tracked(robots, tracking), plain(robots, LocalMap(g));
+  std::vector<LocalMap> tracked(robots, tracking), walking(robots, tracking), plain(robots, LocalMap(g));
   std::mt19937 rng(seed);
   auto free_pose = [&] {
     int ix, iy;
@@ -266,13 +268,30 @@ TEST_CASE("skipping complete tiles changes no map and no change list", "[local_m
   index.build(bx.data(), by.data(), static_cast<int>(bx.size()), 1.0, g.width_m(), g.height_m());
   const sensors::RobotBodies bodies{bx.data(), by.data(), &index, 0.06};
   std::vector<int> scratch;
-  std::int64_t skipped = 0;
+  std::int64_t skipped = 0, thin_cells = 0, all_cells = 0;
   int complete_seen = 0, robot_hits = 0, dropped = 0, outside = 0;
   for (int k = 0; k < 600; ++k) {
     const int i = k % robots;
-    Scan scan;
-    sensors::scan(model, truth, bodies, -1, free_pose(), noise, drop, static_cast<std::uint64_t>(k), scan,
-                  scratch);
+    // the same scan listing every cell, and leaving out the cells of the
+    // tiles the tracking map holds complete (as trials take them)
+    Scan scan, thin;
+    const Pose pose = free_pose();
+    sensors::scan(model, truth, bodies, -1, pose, noise, drop, static_cast<std::uint64_t>(k), scan, scratch);
+    sensors::scan(model, truth, bodies, -1, pose, noise, drop, static_cast<std::uint64_t>(k), thin, scratch,
+                  tracked[i].complete_tiles());
+    // and listing none: the map walks the beams itself (TileSkip::all)
+    Scan bare;
+    sensors::scan(model, truth, bodies, -1, pose, noise, drop, static_cast<std::uint64_t>(k), bare, scratch,
+                  TileSkip::all());
+    REQUIRE(bare.cells.empty());
+    REQUIRE(bare.range_m == scan.range_m);
+    REQUIRE(thin.range_m == scan.range_m);
+    REQUIRE(thin.hit == scan.hit);
+    for (int b = 0; b < static_cast<int>(scan.hit.size()); ++b) {
+      REQUIRE((thin.end[b].ix == scan.end[b].ix && thin.end[b].iy == scan.end[b].iy));
+    }
+    thin_cells += static_cast<std::int64_t>(thin.cells.size());
+    all_cells += static_cast<std::int64_t>(scan.cells.size());
     // the cells integrate() may skip: those in tiles complete beforehand
     for (int b = 0; b < static_cast<int>(scan.hit.size()); ++b) {
       robot_hits += scan.hit[b] == kHitRobot;
@@ -284,19 +303,26 @@ TEST_CASE("skipping complete tiles changes no map and no change list", "[local_m
       skipped += CompleteTilesProbe::complete(tracked[i], ix >> Tile::kShift, iy >> Tile::kShift);
     });
     std::vector<CellChange> with, without;
-    tracked[i].integrate(scan, &with);
+    std::vector<CellChange> walked;
+    tracked[i].integrate(thin, &with);
+    walking[i].integrate(bare, &walked);
     plain[i].integrate(scan, &without);
+    REQUIRE(walked.size() == without.size());
     REQUIRE(with.size() == without.size());
     for (std::size_t c = 0; c < with.size(); ++c) {
+      REQUIRE(walked[c].cell == without[c].cell);
+      REQUIRE(walked[c].after == without[c].after);
       REQUIRE(with[c].cell == without[c].cell);
       REQUIRE(with[c].before == without[c].before);
       REQUIRE(with[c].after == without[c].after);
     }
     if (k % 25 == 24) {
       tracked[i].join(tracked[1 - i], nullptr);
+      walking[i].join(walking[1 - i], nullptr);
       plain[i].join(plain[1 - i], nullptr);
     }
     REQUIRE(tracked[i].dense() == plain[i].dense());
+    REQUIRE(walking[i].dense() == plain[i].dense());
     for (int ty = 0; ty < tracked[i].tiles_y(); ++ty) {
       for (int tx = 0; tx < tracked[i].tiles_x(); ++tx) {
         const bool complete = CompleteTilesProbe::complete(tracked[i], tx, ty);
@@ -312,6 +338,7 @@ TEST_CASE("skipping complete tiles changes no map and no change list", "[local_m
   CHECK((seed % 2 == 1 || outside > 0));
   CHECK(complete_seen > 0);
   CHECK(skipped > 10000);
+  CHECK(thin_cells < all_cells - skipped / 2);  // the sensor left the complete tiles' cells out
 }
 
 TEST_CASE("the change log gives each tile changed since a cursor once, as the map holds it",

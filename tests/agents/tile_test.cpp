@@ -94,6 +94,7 @@ TEST_CASE("a tile's counts, frontier sums and frontier rows always match its cel
       scan.end[k] = {ray.ix(), ray.iy()};
       scan.hit[k] = rng() % 3 == 0 ? kHitWall : kHitNone;
     }
+    list_every_cell(scan, geo);
     (step % 2 ? a : b).integrate(scan, nullptr);
     if (step % 7 == 0) a.join(b, nullptr);
     if (step % 11 == 0) b.join(a, nullptr);

@@ -38,6 +38,7 @@ long scan_randomly(std::mt19937& rng, const GridGeometry& geo, LocalMap& map, st
     scan.end[b] = {ray.ix(), ray.iy()};
     scan.hit[b] = rng() % 2 ? kHitWall : kHitNone;
   }
+  list_every_cell(scan, geo);
   map.integrate(scan, nullptr);
   long drops = 0;
   for_each_scan_cell(scan, geo, [&](int b, int ix, int iy) {

@@ -13,8 +13,8 @@ TEST_CASE("the default scenario's results are pinned", "[golden]") {
     const char* mode;
     std::uint64_t digest;
   };
-  for (const Golden g : {Golden{"none", 0x1c682458b1b2bd0cULL}, Golden{"range", 0xc582ec0b4eabe2e8ULL},
-                         Golden{"global", 0xf53cb6d821bfa670ULL}}) {
+  for (const Golden g : {Golden{"none", 0xf6bd9957832c40f2ULL}, Golden{"range", 0x03549b2ec2774419ULL},
+                         Golden{"global", 0x975fca3cbc6d346dULL}}) {
     INFO(g.mode);
     const World w = prepare_world(parse_scenario("", "golden", {"time_limit_s=30", std::string("sharing.mode=") + g.mode}));
     CHECK(run_trial(w, 1).summary.digest == g.digest);
