@@ -69,6 +69,7 @@ LocalMap::LocalMap(const GridGeometry& geometry, std::size_t change_log_keep)
 LocalMap::LocalMap(const LocalMap& other)
     : geometry_(other.geometry_),
       free_cells_(other.free_cells_),
+      complete_count_(other.complete_count_),
       tiles_x_(other.tiles_x_),
       tiles_y_(other.tiles_y_),
       blocks_x_(other.blocks_x_),
@@ -112,7 +113,10 @@ void LocalMap::note_tile(int b, int slot, std::uint32_t mark) {
   if (free_cells_ != nullptr && (blk.complete_mask[slot >> 6] & bit) == 0) {
     const int need = free_cells_[tile_index(b, slot)];
     // (FREE cells are known and not FRONTIER)
-    if (t.known - t.frontiers >= need && count_free(t) == need) blk.complete_mask[slot >> 6] |= bit;
+    if (t.known - t.frontiers >= need && count_free(t) == need) {
+      blk.complete_mask[slot >> 6] |= bit;
+      ++complete_count_;
+    }
   }
 }
 

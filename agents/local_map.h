@@ -244,7 +244,10 @@ class LocalMap {
   /// this map takes need not list (sensors::scan). Valid while the map does
   /// not change (a map that changes while its scans are taken gets scans
   /// that list no cell: TileSkip::all).
+  /// (Empty while no tile is complete: the sensor's walk is leaner without
+  /// a tile to ask about.)
   [[nodiscard]] TileSkip complete_tiles() const {
+    if (complete_count_ == 0) return {};
     return {this, [](const void* m, int tx, int ty) { return static_cast<const LocalMap*>(m)->complete(tx, ty); }};
   }
   /// Whether integrate() first fetches the rows of every tile the scan
@@ -477,6 +480,7 @@ class LocalMap {
 
   GridGeometry geometry_;
   const std::uint16_t* free_cells_ = nullptr;  // (tiles) ground-truth free cells, when tracking
+  std::int64_t complete_count_ = 0;    // tiles complete (never falls)
   int tiles_x_ = 0;
   int tiles_y_ = 0;
   int blocks_x_ = 0;

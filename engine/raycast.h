@@ -95,32 +95,19 @@ class GridRay {
     return true;
   }
 
-  /// Enters the next cell, which the ray is known to reach (steps_within):
-  /// step() without its tests of the end, which come back in settle().
-  [[gnu::always_inline]] void advance() {
-    if (ex_ <= ey_) {
-      ix_ += sx_;
-      ex_ += cx_;
-    } else {
-      iy_ += sy_;
-      ey_ += cy_;
-    }
+  /// Confines the ray, until release(), to the block of cells from this
+  /// one to `ahead_x` cells further along x and `ahead_y` along y: step()
+  /// fails where the ray would leave the block, or where it ends.
+  void confine(int ahead_x, int ahead_y) {
+    held_x_ = rx_ - std::min<std::int64_t>(ahead_x, rx_);
+    held_y_ = ry_ - std::min<std::int64_t>(ahead_y, ry_);
+    rx_ -= held_x_;
+    ry_ -= held_y_;
   }
-  /// After advance()s from cell (ix0, iy0): the crossings left.
-  void settle(int ix0, int iy0) {
-    rx_ -= std::abs(ix_ - ix0);
-    ry_ -= std::abs(iy_ - iy0);
-  }
-
-  /// How many steps the ray takes before it would leave the block of cells
-  /// from this one to `ahead_x` cells further along x and `ahead_y` along y
-  /// (or before it ends, when that comes first).
-  [[nodiscard]] std::int64_t steps_within(int ahead_x, int ahead_y) const {
-    const std::int64_t kx = std::min<std::int64_t>(ahead_x, rx_);
-    const std::int64_t ky = std::min<std::int64_t>(ahead_y, ry_);
-    const std::int64_t exit_x = ex_ + kx * cx_, exit_y = ey_ + ky * cy_;
-    if (exit_x <= exit_y) return kx + crossings_before(ey_, cy_, inv_cy_, exit_x, false);
-    return ky + crossings_before(ex_, cx_, inv_cx_, exit_y, true);
+  void release() {
+    rx_ += held_x_;
+    ry_ += held_y_;
+    held_x_ = held_y_ = 0;
   }
 
   /// Steps until the ray ends, or has entered a cell outside the grid.
@@ -222,6 +209,7 @@ class GridRay {
   std::int64_t ex_ = 0, ey_ = 0;  // the next crossing of each axis
   std::int64_t cx_ = 0, cy_ = 0;  // from one crossing to the next
   std::int64_t rx_ = 0, ry_ = 0;  // crossings left before the ray ends
+  std::int64_t held_x_ = 0, held_y_ = 0;  // of those, held back by confine()
   double scale_ = 0.0;            // metres a unit of the above
   double inv_cx_ = 0.0, inv_cy_ = 0.0;  // about 1 / cx_, 1 / cy_
 };

@@ -90,6 +90,14 @@ constexpr int kLeapFrom = 4;
     w_io = w;
     return wall;
   };
+  if (skip_tiles.skip == nullptr && !skip_tiles.every) {  // every cell listed, no tile to ask about
+    for (;;) {
+      const int ix = ray.ix(), iy = ray.iy();
+      if (clearance(ix, iy) == 0) return finish(true);
+      if (!ray.step()) return finish(false);
+      *w++ = ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)};
+    }
+  }
   if (skip_tiles.every) {  // no cell listed: leap over every clear square
     for (;;) {
       const int c = clearance(ray.ix(), ray.iy());
@@ -102,23 +110,21 @@ constexpr int kLeapFrom = 4;
     if (clearance(ray.ix(), ray.iy()) == 0) return finish(true);  // (and never ask about a tile off the grid)
     const int tx = ray.ix() >> TileSkip::kShift, ty = ray.iy() >> TileSkip::kShift;
     if (!skip_tiles(tx, ty)) {
-      // every cell, listed: the count is known, so no test a cell for the tile
-      const int ahead_x = ray.to_block_edge_x(kLast), ahead_y = ray.to_block_edge_y(kLast);
-      // (the steps that stay in the tile cannot end the ray; the one after
-      // them leaves the tile, or finds the end)
-      const int ix0 = ray.ix(), iy0 = ray.iy();
-      for (std::int64_t n = ray.steps_within(ahead_x, ahead_y); n > 0; --n) {
+      // every cell, listed: the ray confined to the tile, so that its own
+      // test of the end tells where it leaves the tile, no test a cell
+      ray.confine(ray.to_block_edge_x(kLast), ray.to_block_edge_y(kLast));
+      for (;;) {
         const int ix = ray.ix(), iy = ray.iy();
         if (clearance(ix, iy) == 0) {
-          ray.settle(ix0, iy0);
+          ray.release();
           return finish(true);
         }
-        ray.advance();
+        if (!ray.step()) break;
         *w++ = ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)};
       }
-      ray.settle(ix0, iy0);
+      // the tile's last cell on the way (its clearance seen): on, or the end
+      ray.release();
       const int ix = ray.ix(), iy = ray.iy();
-      if (clearance(ix, iy) == 0) return finish(true);
       if (!ray.step()) return finish(false);
       // (the cell left, so never the end)
       *w++ = ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)};
