@@ -241,17 +241,17 @@ class LocalMap {
   }
 
   /// For the sensor: this map's complete tiles, whose cells a scan that
-  /// this map takes need not list (sensors::scan). Valid while the map does
-  /// not change (a map that changes while its scans are taken gets scans
-  /// that list no cell: TileSkip::all).
+  /// this map takes need not list (sensors::scan). Read without locks, so
+  /// only while no other thread changes the map (a map that changes while
+  /// its scans are taken gets scans that list no cell: TileSkip::all).
   /// (Empty while no tile is complete: the sensor's walk is leaner without
   /// a tile to ask about.)
   [[nodiscard]] TileSkip complete_tiles() const {
     if (complete_count_ == 0) return {};
     return {this, [](const void* m, int tx, int ty) { return static_cast<const LocalMap*>(m)->complete(tx, ty); }};
   }
-  /// Whether integrate() first fetches the rows of every tile the scan
-  /// passes (on by default): that pays for a robot's own map, which the
+  /// Whether integrate() first fetches the rows of the tiles of the scan's
+  /// listed cells (on by default): that pays for a robot's own map, which the
   /// caches let go of between its steps, not for the global map, which
   /// every scan reads and whose serial step waits on the extra pass.
   void fetch_rows_ahead(bool on) { fetch_ahead_ = on; }

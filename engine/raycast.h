@@ -33,9 +33,11 @@ class GridRay {
     std::int64_t x;
     std::int64_t y;
   };
-  /// A direction's components in 2^-kDirBits; never 0 (a component that
-  /// rounds to 0 is kept at +-1, so the ray leans by at most 6e-8 rad and
-  /// still never crosses that axis within any grid).
+  /// A direction's components in 2^-kDirBits; never 0. A component that
+  /// rounds to 0 is kept at +-1, so the ray leans by up to 6e-8 rad, and
+  /// may cross that axis where an exact axis ray would not (16 cells on
+  /// for each 2^-20 cell its origin lies from the boundary). The sensor and
+  /// the maps walk the same rounded ray, so they agree on its cells.
   struct Dir {
     std::int32_t x;
     std::int32_t y;
@@ -70,7 +72,9 @@ class GridRay {
   /// block of `mask` + 1 cells a side (a power of two), per axis.
   [[nodiscard]] int to_block_edge_x(int mask) const { return sx_ > 0 ? mask - (ix_ & mask) : ix_ & mask; }
   [[nodiscard]] int to_block_edge_y(int mask) const { return sy_ > 0 ? mask - (iy_ & mask) : iy_ & mask; }
-  /// Whether the ray ends in the cell it is in.
+  /// Whether no crossing is left on either axis: for a ray made to end in a
+  /// cell, whether it is there (a ray made to end at max_t can stop before
+  /// both run out: step() tells).
   [[nodiscard]] bool at_end() const { return (rx_ | ry_) == 0; }
   /// Distance (metres) from the origin to where the ray entered its cell.
   [[nodiscard]] double t() const {
