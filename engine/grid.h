@@ -56,7 +56,11 @@ class OccupancyGrid {
 
   /// One byte a cell, row-major from the bottom row: 1 wall, 0 free.
   [[nodiscard]] const std::vector<std::uint8_t>& cells() const { return wall_; }
-  [[nodiscard]] std::vector<std::uint8_t>& cells() { return wall_; }
+  /// (writable: so the clearance is made again before the next scan)
+  [[nodiscard]] std::vector<std::uint8_t>& cells() {
+    clearance_.clear();
+    return wall_;
+  }
 
   /// True when a disc of radius_m centred at (x, y) overlaps a wall cell
   /// (or leaves the grid).

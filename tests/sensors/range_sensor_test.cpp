@@ -1,6 +1,7 @@
 #include "sensors/range_sensor.h"
 
 #include <catch2/catch.hpp>
+#include <stdexcept>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -155,4 +156,21 @@ TEST_CASE("robot hits equal trying every body on every beam, in dense swarms", "
       }
     }
   }
+}
+
+TEST_CASE("a scan refuses a grid whose walls changed after its clearance was made", "[sensor]") {
+  OccupancyGrid g = box();
+  const RangeSensorModel m = model();
+  const RandomStream r(1, 0, Purpose::range_noise);
+  Scan s;
+  std::vector<int> scratch;
+  g.cells()[static_cast<std::size_t>(g.geometry().index(100, 120))] = 1;  // a wall 0.4 m ahead
+  CHECK_THROWS_AS(scan(m, g, RobotBodies{}, 0, {2.01, 2.01, 0.0}, r, r, 0, s, scratch), std::logic_error);
+  g.set_wall(10, 10, true);
+  CHECK_THROWS_AS(scan(m, g, RobotBodies{}, 0, {2.01, 2.01, 0.0}, r, r, 0, s, scratch), std::logic_error);
+  g.refresh_clearance();
+  scan(m, g, RobotBodies{}, 0, {2.01, 2.41 - 0.4, std::numbers::pi / 2}, r, r, 0, s, scratch);
+  const int ahead = 17;  // bearing 0 (beams from -170 degrees at 10)
+  CHECK(s.hit[ahead] == kHitWall);
+  CHECK(s.range_m[ahead] == Approx(0.39).margin(0.011));
 }
