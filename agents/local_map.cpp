@@ -334,6 +334,24 @@ void LocalMap::append_new_walls(int key, const Tile* old, const Tile& next, std:
   }
 }
 
+bool LocalMap::complete_between(GridRay::Origin origin, BeamEnd end) const {
+  // the tiles of the box from the origin's cell to the end cell (held to
+  // the grid: the cells before the end are inside it) hold every cell of
+  // the beam; a box of more than 16 tiles is not worth the asking
+  const auto tile_of = [](int cell, int cells) { return std::clamp(cell, 0, cells - 1) >> Tile::kShift; };
+  const int ox = static_cast<int>(origin.x >> GridRay::kPosBits), oy = static_cast<int>(origin.y >> GridRay::kPosBits);
+  const int ax = tile_of(ox, geometry_.width), bx = tile_of(end.ix, geometry_.width);
+  const int ay = tile_of(oy, geometry_.height), by = tile_of(end.iy, geometry_.height);
+  const int x0 = std::min(ax, bx), x1 = std::max(ax, bx), y0 = std::min(ay, by), y1 = std::max(ay, by);
+  if ((x1 - x0 + 1) * (y1 - y0 + 1) > 16) return false;
+  for (int ty = y0; ty <= y1; ++ty) {
+    for (int tx = x0; tx <= x1; ++tx) {
+      if (!complete(tx, ty)) return false;
+    }
+  }
+  return true;
+}
+
 void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
   ++version_;
   Writer w(*this, changes);
@@ -351,7 +369,7 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
   constexpr int kLast = Tile::kSize - 1;
   for (int k = 0; k < beams; ++k) {
     if (scan.hit[k] == kHitDropped) continue;
-    if (scan.unlisted) {
+    if (scan.unlisted && !complete_between(scan.origin, scan.end[k])) {
       GridRay ray = scan.ray(geometry_, k);
       // the cells before the end: most are FREE already, so look at the
       // tile's rows directly and go through the writer only for a cell that

@@ -463,6 +463,8 @@ class LocalMap {
     const Tile* t = b == nullptr ? nullptr : b->tiles[slot_of_xy(tx, ty)].get();
     return t == nullptr ? nullptr : t->rows.data();
   }
+  // whether every tile a beam from `origin` to `end` passes is complete
+  [[nodiscard]] bool complete_between(GridRay::Origin origin, BeamEnd end) const;
   // whether tile (tx, ty) is complete (never, unless tracked)
   [[nodiscard]] bool complete(int tx, int ty) const {
     const Block* b = blocks_[block_at(tx, ty)].get();
