@@ -80,7 +80,6 @@ LocalMap::LocalMap(const LocalMap& other)
       records_(other.records_),
       log_base_(other.log_base_),
       change_log_keep_(other.change_log_keep_),
-      fetch_ahead_(other.fetch_ahead_),
       drop_log_(other.drop_log_),
       drop_log_compacted_(other.drop_log_compacted_) {
   for (int b : block_list_) blocks_[b] = std::make_unique<Block>(*other.blocks_[b]);
@@ -358,7 +357,9 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
   const int beams = static_cast<int>(scan.hit.size());
   // the tiles the listed cells lie in, looked up and their rows fetched
   // first, so those lookups overlap instead of waiting one after another
-  const int cells = fetch_ahead_ ? static_cast<int>(scan.cells.size()) : 0;
+  // (a robot's own map, which the caches let go of between its steps; the
+  // global map's scans list no cells)
+  const int cells = static_cast<int>(scan.cells.size());
   for (int c = 0; c < cells; c += 16) {
     const int ix = scan.cells[c].ix, iy = scan.cells[c].iy;
     if (complete(ix >> Tile::kShift, iy >> Tile::kShift)) continue;

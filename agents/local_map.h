@@ -250,11 +250,6 @@ class LocalMap {
     if (complete_count_ == 0) return {};
     return {this, [](const void* m, int tx, int ty) { return static_cast<const LocalMap*>(m)->complete(tx, ty); }};
   }
-  /// Whether integrate() first fetches the rows of the tiles of the scan's
-  /// listed cells (on by default): that pays for a robot's own map, which the
-  /// caches let go of between its steps, not for the global map, which
-  /// every scan reads and whose serial step waits on the extra pass.
-  void fetch_rows_ahead(bool on) { fetch_ahead_ = on; }
 
   // --- change tracking for delta sharing ---
   /// Incremented by every integrate(), apply(), install() and join(); tiles
@@ -496,7 +491,6 @@ class LocalMap {
   std::vector<std::uint64_t> spare_bits_;  // (install) the words of the last record dropped, for the next
   std::uint64_t log_base_ = 0;  // the position of change_log_[0] among every change logged
   std::size_t change_log_keep_ = kChangeLogKeep;
-  bool fetch_ahead_ = true;
   std::vector<DropStamp> drop_log_;  // ascending version
   std::size_t drop_log_compacted_ = 0;
 };

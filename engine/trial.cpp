@@ -210,7 +210,6 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   // complete (LocalMap::track_complete)
   if (world.sensor.exact() && options.skip_complete_tiles) blank.track_complete(world.tile_free);
   if (sharing == SharingMode::global) {
-    blank.fetch_rows_ahead(false);
     s.maps.push_back(std::move(blank));
   } else {
     s.maps.assign(n, blank);
