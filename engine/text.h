@@ -1,5 +1,5 @@
 #pragma once
-// Quoting text for the formats swarmex writes.
+// Text for the formats swarmex writes and the lines it prints.
 
 #include <cstdio>
 #include <string>
@@ -23,6 +23,14 @@ namespace swarmex {
     }
   }
   return out + "\"";
+}
+
+/// A real-time factor as the summary lines print it: whole from 10 up, with
+/// two decimals below (a run at 0.31x real time reads "0.31", not "0").
+[[nodiscard]] inline std::string real_time_text(double factor) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, factor < 10 ? "%.2f" : "%.0f", factor);
+  return buf;
 }
 
 }  // namespace swarmex

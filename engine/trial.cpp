@@ -579,7 +579,8 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   prof.map_bytes_per_robot = map_bytes / n;
   prof.scan_bytes_per_robot = scan_bytes / n;
   prof.state_bytes_per_robot = buffer_bytes / n + 8.0 * 8 + 4 * 8 + 3 + settle.memory_bytes() / n;
-  prof.world_bytes = static_cast<double>(world.grid.cells().size() + world.reachable.size() +
+  prof.world_bytes = static_cast<double>(world.grid.cells().size() + world.grid.clearance().size() +
+                                         world.reachable.size() +
                                          world.tile_free.size() * sizeof(std::uint16_t) +
                                          coverage_count.memory_bytes());
   result.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();

@@ -28,7 +28,7 @@ struct Profile {
   double map_bytes_per_robot = 0;    ///< local maps (or the robot's share of the global map)
   double scan_bytes_per_robot = 0;   ///< the latest scan and its cells
   double state_bytes_per_robot = 0;  ///< poses, commands, counters, buffers, settle history
-  double world_bytes = 0;            ///< ground truth, reachable cells, coverage counts
+  double world_bytes = 0;            ///< ground truth, its clearance, reachable cells, free cells a tile, coverage counts
 };
 
 /// Per-robot poses and commands at every control step, one row each,

@@ -139,8 +139,8 @@ int info(const std::string& path, bool json) {
   fmt::print("stop       {} at {:.1f} s (settled: {})\n", t.stop_reason, s.stop_time_s, secs(s.settle_time_s));
   fmt::print("collisions {} stalled moves ({} contacts)\n", s.collisions, s.bumps);
   fmt::print("sharing    {} messages, {} bytes\n", s.messages, s.bytes);
-  fmt::print("wall       {:.3f} s ({:.0f}x real time), engine {}\n", t.wall_seconds,
-             t.real_time_factor, t.engine_version);
+  fmt::print("wall       {:.3f} s ({}x real time), engine {}\n", t.wall_seconds,
+             real_time_text(t.real_time_factor), t.engine_version);
   return kExitOk;
 }
 

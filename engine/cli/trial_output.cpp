@@ -10,6 +10,7 @@
 #include "engine/error.h"
 #include "engine/hdf5_io.h"
 #include "engine/render.h"
+#include "engine/text.h"
 
 namespace swarmex::cli {
 
@@ -48,12 +49,12 @@ void print_summary_line(const World& world, std::uint64_t seed, const TrialResul
   const Spec& spec = world.spec;
   fmt::print(
       "{} {} robots {} sharing={} seed={}: coverage {:.1f}%  t90 {}  rate40 {:.3f} pp/s  "
-      "stop {} at {:.1f} s  collisions {}  digest {}  wall {:.3f} s  {:.0f}x real time\n",
+      "stop {} at {:.1f} s  collisions {}  digest {}  wall {:.3f} s  {}x real time\n",
       world.map_label, spec.robots, spec.controller, spec.sharing_mode, seed,
       100.0 * s.final_coverage,
       std::isnan(s.t90_s) ? std::string("-") : fmt::format("{:.1f} s", s.t90_s), s.rate40,
       to_string(s.stop_reason), s.stop_time_s, s.collisions, digest_hex(s.digest), wall,
-      wall > 0 ? s.stop_time_s / wall : 0.0);
+      real_time_text(wall > 0 ? s.stop_time_s / wall : 0.0));
 }
 
 }  // namespace swarmex::cli

@@ -188,6 +188,11 @@ TEST_CASE("the profile gives every phase its time, fused loops included, within 
     CHECK(s[kControl] > 0.0);
     if (std::string(mode) == "range") CHECK(s[kShare] > 0.0);
     CHECK(sum <= r.wall_seconds * 1.0001 + 1e-6);
+    // the world's bytes count a byte of ground truth and one of clearance a
+    // cell, a byte of reachability and two of coverage counts
+    const double cells = static_cast<double>(w.grid.cells().size());
+    CHECK(r.profile.world_bytes >= 5 * cells);
+    CHECK(r.profile.world_bytes < 6 * cells);
   }
 }
 
