@@ -39,7 +39,7 @@ double cast_to_wall(const OccupancyGrid& grid, double ox, double oy, double dx, 
   hit = false;
   traverse_ray(grid.geometry(), ox, oy, dx, dy, max_t, [&](std::int32_t cell, double t) {
     if (cell < 0 || wall[cell] != 0) {
-      result = t;
+      result = std::min(t, max_t);  // (t may round an ulp past the end)
       hit = true;
       return false;
     }
@@ -215,7 +215,7 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
     GridRay ray(g, out.origin, dir, limit);
     double d = limit;
     const bool wall_hit = walk_to_wall(g, clear, skip_tiles, ray, w);
-    if (wall_hit) d = ray.t();
+    if (wall_hit) d = std::min(ray.t(), limit);  // (t() may round an ulp past the end)
     out.cells.resize(first + static_cast<std::size_t>(w - start));
     BeamEnd end{ray.ix(), ray.iy()};
     std::uint8_t kind = wall_hit ? kHitWall : (t_robot <= max_range ? kHitRobot : kHitNone);

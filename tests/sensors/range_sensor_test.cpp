@@ -174,3 +174,31 @@ TEST_CASE("a scan refuses a grid whose walls changed after its clearance was mad
   CHECK(s.hit[ahead] == kHitWall);
   CHECK(s.range_m[ahead] == Approx(0.39).margin(0.011));
 }
+
+TEST_CASE("a wall in a beam's last cell reads at most the maximum range", "[sensor]") {
+  // rays (found by search among 20 million) whose last cell, 2 m on, the
+  // exact traversal enters at 2 m plus an ulp: a wall there must read 2.0,
+  // not past the range (where the wall force and the map tell it apart)
+  struct Case {
+    double x, y, theta;
+    int end_ix, end_iy;
+  };
+  for (const Case c : {Case{8.5415756244926229, 9.2709879369127179, 3.9771184083818834, 359, 389},
+                       Case{14.875377452101556, 5.794029292654403, 2.0803026174370105, 694, 377}}) {
+    OccupancyGrid g(GridGeometry{1000, 1000, 0.02});
+    g.set_wall(c.end_ix, c.end_iy, true);
+    g.refresh_clearance();
+    const RangeSensorModel m = model();
+    const RandomStream r(1, 0, Purpose::range_noise);
+    Scan s;
+    std::vector<int> scratch;
+    scan(m, g, RobotBodies{}, 0, {c.x, c.y, c.theta}, r, r, 0, s, scratch);
+    const int ahead = 17;  // bearing 0
+    INFO("end cell " << c.end_ix << ", " << c.end_iy);
+    REQUIRE(s.end[ahead].ix == c.end_ix);
+    REQUIRE(s.end[ahead].iy == c.end_iy);
+    CHECK(s.hit[ahead] == kHitWall);
+    CHECK(s.range_m[ahead] <= 2.0);
+    CHECK(s.range_m[ahead] > 2.0 - 1e-9);
+  }
+}
