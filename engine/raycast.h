@@ -16,7 +16,6 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <type_traits>
 
 #include "engine/grid.h"
 
@@ -112,12 +111,6 @@ class GridRay {
     rx_ += held_x_;
     ry_ += held_y_;
     held_x_ = held_y_ = 0;
-  }
-
-  /// Steps until the ray ends, or has entered a cell outside the grid.
-  void run(const GridGeometry& g) {
-    while (g.inside(ix_, iy_) && step()) {
-    }
   }
 
   /// Passes over the block of cells from this one to `ahead_x` cells further
@@ -217,28 +210,5 @@ class GridRay {
   double scale_ = 0.0;            // metres a unit of the above
   double inv_cx_ = 0.0, inv_cy_ = 0.0;  // about 1 / cx_, 1 / cy_
 };
-
-/// Visits, in order, every cell the ray origin + t * (dx, dy) enters for
-/// 0 <= t <= max_t ((dx, dy) a unit vector, t in metres), as a GridRay walks
-/// it. The visitor is called as visit(cell, t_enter) or visit(cell, t_enter,
-/// ix, iy) with cell = -1 for a cell outside the grid, and returns false to
-/// stop. Traversal also stops after an outside cell.
-template <class Visit>
-inline void traverse_ray(const GridGeometry& g, double ox, double oy, double dx, double dy,
-                         double max_t, Visit&& visit) {
-  GridRay ray(g, GridRay::origin(g, ox, oy), GridRay::dir(dx, dy), max_t);
-  for (;;) {
-    const int ix = ray.ix(), iy = ray.iy();
-    const bool in = g.inside(ix, iy);
-    const std::int32_t cell = in ? g.index(ix, iy) : std::int32_t{-1};
-    bool go;
-    if constexpr (std::is_invocable_v<Visit&, std::int32_t, double, int, int>) {
-      go = visit(cell, ray.t(), ix, iy);
-    } else {
-      go = visit(cell, ray.t());
-    }
-    if (!go || !in || !ray.step()) return;
-  }
-}
 
 }  // namespace swarmex

@@ -32,22 +32,6 @@ double rough_atan2(double y, double x) {
 }
 }  // namespace
 
-double cast_to_wall(const OccupancyGrid& grid, double ox, double oy, double dx, double dy,
-                    double max_t, bool& hit) {
-  const std::vector<std::uint8_t>& wall = grid.cells();
-  double result = max_t;
-  hit = false;
-  traverse_ray(grid.geometry(), ox, oy, dx, dy, max_t, [&](std::int32_t cell, double t) {
-    if (cell < 0 || wall[cell] != 0) {
-      result = std::min(t, max_t);  // (t may round an ulp past the end)
-      hit = true;
-      return false;
-    }
-    return true;
-  });
-  return result;
-}
-
 double ray_circle(double ox, double oy, double dx, double dy, double cx, double cy, double r) {
   const double rx = cx - ox;
   const double ry = cy - oy;

@@ -34,11 +34,6 @@ struct RobotBodies {
   double radius_m = 0.06;
 };
 
-/// Distance along a unit ray to the first wall cell (or the grid's edge), or
-/// max_t when none is met within max_t.
-[[nodiscard]] double cast_to_wall(const OccupancyGrid& grid, double ox, double oy, double dx,
-                                  double dy, double max_t, bool& hit);
-
 /// Smallest t >= 0 where the ray meets a circle, or +inf.
 [[nodiscard]] double ray_circle(double ox, double oy, double dx, double dy, double cx,
                                 double cy, double r);

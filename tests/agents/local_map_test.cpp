@@ -9,6 +9,7 @@
 #include "engine/spatial_index.h"
 #include "engine/world.h"
 #include "sensors/range_sensor.h"
+#include "test_support.h"
 
 using namespace swarmex;
 
@@ -26,7 +27,7 @@ Scan one_beam(double range, std::uint8_t hit) {
   s.range_m[0] = range;
   s.hit[0] = hit;
   GridRay ray(kGeo, s.origin, s.dir[0], range);
-  ray.run(kGeo);
+  test::run_ray(ray, kGeo);
   s.end[0] = {ray.ix(), ray.iy()};
   list_every_cell(s, kGeo);
   return s;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sensors/range_sensor.h"
+#include "test_support.h"
 
 using namespace swarmex;
 
@@ -28,7 +29,7 @@ TEST_CASE("traverse_ray visits a 4-connected chain of cells in order", "[raycast
   const GridGeometry g{50, 50, 0.1};
   std::vector<std::int32_t> cells;
   std::vector<double> ts;
-  traverse_ray(g, 0.05, 0.05, std::cos(0.3), std::sin(0.3), 2.0, [&](std::int32_t c, double t) {
+  test::traverse_ray(g, 0.05, 0.05, std::cos(0.3), std::sin(0.3), 2.0, [&](std::int32_t c, double t) {
     cells.push_back(c);
     ts.push_back(t);
     return true;
@@ -58,12 +59,12 @@ TEST_CASE("a beam stops at the first wall cell at the analytic distance", "[rayc
   for (double deg : {0.0, 10.0, 25.0, -40.0, 30.0, -35.0}) {
     const double a = deg * std::numbers::pi / 180;
     bool hit = false;
-    const double d = sensors::cast_to_wall(grid, ox, oy, std::cos(a), std::sin(a), 10.0, hit);
+    const double d = test::cast_to_wall(grid, ox, oy, std::cos(a), std::sin(a), 10.0, hit);
     REQUIRE(hit);
     CHECK(d == Approx((3.0 - ox) / std::cos(a)).epsilon(1e-6));
   }
   bool hit = true;
-  const double d = sensors::cast_to_wall(grid, ox, oy, std::cos(0.2), std::sin(0.2), 1.0, hit);
+  const double d = test::cast_to_wall(grid, ox, oy, std::cos(0.2), std::sin(0.2), 1.0, hit);
   CHECK_FALSE(hit);
   CHECK(d == 1.0);
 }
@@ -71,7 +72,7 @@ TEST_CASE("a beam stops at the first wall cell at the analytic distance", "[rayc
 TEST_CASE("outside the grid counts as wall", "[raycast]") {
   const OccupancyGrid grid(GridGeometry{100, 100, 0.02});
   bool hit = false;
-  const double d = sensors::cast_to_wall(grid, 0.5, 1.0, -1.0, 0.0, 5.0, hit);
+  const double d = test::cast_to_wall(grid, 0.5, 1.0, -1.0, 0.0, 5.0, hit);
   CHECK(hit);
   CHECK(d == Approx(0.5).epsilon(1e-12));
 }

@@ -1,4 +1,5 @@
 #include "sensors/range_sensor.h"
+#include "test_support.h"
 
 #include <catch2/catch.hpp>
 #include <stdexcept>
@@ -148,7 +149,7 @@ TEST_CASE("robot hits equal trying every body on every beam, in dense swarms", "
         double t = std::numeric_limits<double>::infinity();
         for (int j = 1; j < 150; ++j) t = std::min(t, ray_circle(pose.x, pose.y, dx, dy, x[j], y[j], 0.06));
         bool wall = false;
-        const double w = cast_to_wall(g, pose.x, pose.y, dx, dy, std::min(2.0, t), wall);
+        const double w = test::cast_to_wall(g, pose.x, pose.y, dx, dy, std::min(2.0, t), wall);
         const double expect = wall ? w : std::min(2.0, t);
         INFO("round " << round << " beam " << k);
         REQUIRE(s.range_m[k] == expect);
