@@ -31,7 +31,10 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 
 # core: grid, raycast, random streams, scenario spec, spatial index
-set_source_files_properties(agents/controllers.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+# (the force sums and the sensor's body bearings vectorise only without
+# errno and trapping maths, which change no value)
+set_source_files_properties(agents/controllers.cpp sensors/range_sensor.cpp
+                            PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 add_library(swarmex_core STATIC
   engine/grid.cpp
   engine/scenario.cpp

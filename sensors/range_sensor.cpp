@@ -12,23 +12,33 @@ namespace swarmex::sensors {
 namespace {
 // per thread: the nearest robot hit on each beam of the scan in progress
 thread_local std::vector<double> t_robot_;
+// per thread: the bodies within reach of the scan in progress, their
+// offsets, and the bearing and angular reach of each
+thread_local std::vector<double> t_rx_, t_ry_, t_bearing_, t_reach_;
 
-// atan2 to within 0.0038 rad (a rational approximation): only used to pick
-// candidate beams, with a margin above its error, never for a result
-double rough_atan2(double y, double x) {
+// For n bodies of radius r at offsets (rx, ry): each one's bearing, to
+// within 0.0038 rad (a rational approximation of atan2), and its angular
+// reach asin(r / d) bounded from above (asin(q) <= q + q^3 on [0, 1]) with
+// a margin of 0.005 rad over the bearing's error; a negative reach for a
+// body the origin lies in (no beam meets it). Branch-free, so that the loop
+// vectorises (built for AVX2 and for the baseline). Only used to pick
+// candidate beams, never for a reading.
+__attribute__((target_clones("avx2", "default"))) void body_bearings(const double* rx, const double* ry, int n,
+                                                                    double r, double* bearing, double* reach) {
   constexpr double pi = std::numbers::pi;
-  const double ax = std::fabs(x), ay = std::fabs(y);
-  if (ax == 0.0 && ay == 0.0) return 0.0;
-  double a;
-  if (ax >= ay) {
-    const double q = ay / ax;
-    a = q * (pi / 4 + 0.273 * (1 - q));
-  } else {
-    const double q = ax / ay;
-    a = pi / 2 - q * (pi / 4 + 0.273 * (1 - q));
+  for (int j = 0; j < n; ++j) {
+    const double x = rx[j], y = ry[j];
+    const double d2 = x * x + y * y;
+    const double ax = std::fabs(x), ay = std::fabs(y);
+    const double lo = std::min(ax, ay), hi = std::max(ax, ay);
+    const double t = lo / (hi > 0.0 ? hi : 1.0);
+    double a = t * (pi / 4 + 0.273 * (1 - t));
+    a = ay > ax ? pi / 2 - a : a;
+    a = x < 0 ? pi - a : a;
+    bearing[j] = y < 0 ? -a : a;
+    const double q = std::min(1.0, r / std::sqrt(d2));
+    reach[j] = d2 <= r * r ? -1.0 : q + q * q * q + 0.005;
   }
-  if (x < 0) a = pi - a;
-  return y < 0 ? -a : a;
 }
 }  // namespace
 
@@ -158,15 +168,21 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
   t_robot_.assign(static_cast<std::size_t>(beams), std::numeric_limits<double>::infinity());
   const double inv_step = 1.0 / fan.step_rad;
   const double last_rad = fan.first_rad + (beams - 1) * fan.step_rad;
-  for (int j : neighbours) {
-    const double rx = bodies.x[j] - pose.x;
-    const double ry = bodies.y[j] - pose.y;
-    const double d2 = rx * rx + ry * ry;
-    if (d2 <= bodies.radius_m * bodies.radius_m) continue;  // inside: no beam meets it
-    // asin(q) <= q + q^3 on [0, 1]; 0.005 rad covers rough_atan2's error
-    const double q = std::min(1.0, bodies.radius_m / std::sqrt(d2));
-    const double reach = q + q * q * q + 0.005;
-    const double bearing = rough_atan2(ry, rx) - pose.theta;
+  const int near = static_cast<int>(neighbours.size());
+  t_rx_.resize(neighbours.size());
+  t_ry_.resize(neighbours.size());
+  t_bearing_.resize(neighbours.size());
+  t_reach_.resize(neighbours.size());
+  for (int n = 0; n < near; ++n) {
+    t_rx_[n] = bodies.x[neighbours[n]] - pose.x;
+    t_ry_[n] = bodies.y[neighbours[n]] - pose.y;
+  }
+  body_bearings(t_rx_.data(), t_ry_.data(), near, bodies.radius_m, t_bearing_.data(), t_reach_.data());
+  for (int n = 0; n < near; ++n) {
+    const int j = neighbours[n];
+    const double reach = t_reach_[n];
+    if (reach < 0.0) continue;  // inside: no beam meets it
+    const double bearing = t_bearing_[n] - pose.theta;
     for (double wrap : {-2 * std::numbers::pi, 0.0, 2 * std::numbers::pi}) {
       // most wraps miss the fan altogether (the margin covers the rounding)
       if (bearing + wrap + reach < fan.first_rad - 0.01 || bearing + wrap - reach > last_rad + 0.01) continue;
