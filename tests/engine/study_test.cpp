@@ -233,3 +233,21 @@ TEST_CASE("a study file round-trips its plan and records", "[study][hdf5]") {
   CHECK(d.records[0].coverage.size() == 11);
   CHECK(read_study_map(dir + "/s.h5", 5).cells() == grids[5].cells());
 }
+
+TEST_CASE("every shipped study file loads, each configuration's world fits", "[study]") {
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(test::source_dir() + "/scenarios/studies")) {
+    if (entry.path().extension() != ".toml") continue;
+    INFO(entry.path().string());
+    const Study study = load_study(entry.path().string());
+    CHECK(study.trials >= 100);
+    CHECK_FALSE(study.configs.empty());
+    std::set<std::string> labels;
+    for (const StudyConfig& c : study.configs) labels.insert(c.label);
+    CHECK(labels.size() == study.configs.size());  // every configuration tells itself apart
+    // the swarm fits every map of the study (a bad start would stop it at its first trial)
+    for (const StudyConfig& c : study.configs) CHECK_NOTHROW(prepare_world(c.spec));
+    ++files;
+  }
+  CHECK(files >= 3);
+}
