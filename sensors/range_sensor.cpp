@@ -43,8 +43,10 @@ __attribute__((target_clones("avx2", "default"))) void body_bearings(const doubl
 }  // namespace
 
 double ray_circle(double ox, double oy, double dx, double dy, double cx, double cy, double r) {
-  const double rx = cx - ox;
-  const double ry = cy - oy;
+  return ray_circle_at(cx - ox, cy - oy, dx, dy, r);
+}
+
+double ray_circle_at(double rx, double ry, double dx, double dy, double r) {
   const double c = rx * rx + ry * ry - r * r;
   if (c <= 0.0) return std::numeric_limits<double>::infinity();  // origin inside: ignore
   const double b = rx * dx + ry * dy;
@@ -179,7 +181,6 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
   }
   body_bearings(t_rx_.data(), t_ry_.data(), near, bodies.radius_m, t_bearing_.data(), t_reach_.data());
   for (int n = 0; n < near; ++n) {
-    const int j = neighbours[n];
     const double reach = t_reach_[n];
     if (reach < 0.0) continue;  // inside: no beam meets it
     const double bearing = t_bearing_[n] - pose.theta;
@@ -192,8 +193,7 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
            k <= std::min(beams - 1, static_cast<int>(std::min(hi, static_cast<double>(beams)))); ++k) {
         double dx, dy;
         fan.direction(ch, sh, k, dx, dy);
-        t_robot_[k] = std::min(t_robot_[k], ray_circle(pose.x, pose.y, dx, dy, bodies.x[j],
-                                                         bodies.y[j], bodies.radius_m));
+        t_robot_[k] = std::min(t_robot_[k], ray_circle_at(t_rx_[n], t_ry_[n], dx, dy, bodies.radius_m));
       }
     }
   }

@@ -34,9 +34,12 @@ struct RobotBodies {
   double radius_m = 0.06;
 };
 
-/// Smallest t >= 0 where the ray meets a circle, or +inf.
+/// Smallest t >= 0 where the ray from (ox, oy) along the unit (dx, dy)
+/// meets the circle of radius r at (cx, cy), or +inf (also from inside it).
 [[nodiscard]] double ray_circle(double ox, double oy, double dx, double dy, double cx,
                                 double cy, double r);
+/// The same for a circle whose centre lies at (rx, ry) from the ray's origin.
+[[nodiscard]] double ray_circle_at(double rx, double ry, double dx, double dy, double r);
 
 /// How far from the robot a body can be and still meet a beam.
 [[nodiscard]] inline double body_reach_m(const RangeSensorModel& model, const RobotBodies& bodies) {
