@@ -39,8 +39,8 @@ inline double wall_fraction(const OccupancyGrid& g) {
 /// ix, iy) with cell = -1 for a cell outside the grid, and returns false to
 /// stop. Traversal also stops after an outside cell.
 template <class Visit>
-void traverse_ray(const GridGeometry& g, double ox, double oy, double dx, double dy,
-                         double max_t, Visit&& visit) {
+void traverse_ray(const GridGeometry& g, double ox, double oy, double dx, double dy, double max_t,
+                  Visit&& visit) {
   GridRay ray(g, GridRay::origin(g, ox, oy), GridRay::dir(dx, dy), max_t);
   for (;;) {
     const int ix = ray.ix(), iy = ray.iy();
