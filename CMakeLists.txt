@@ -30,11 +30,12 @@ pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 
-# core: grid, raycast, random streams, scenario spec, spatial index
-# (the force sums and the sensor's body bearings vectorise only without
-# errno and trapping maths, which change no value)
+# the force sums and the sensor's body bearings vectorise only without
+# errno and trapping maths, which change no value
 set_source_files_properties(agents/controllers.cpp sensors/range_sensor.cpp
                             PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+
+# core: grid, raycast, random streams, scenario spec, spatial index
 add_library(swarmex_core STATIC
   engine/grid.cpp
   engine/scenario.cpp

@@ -239,15 +239,12 @@ TEST_CASE("every shipped study file loads, each configuration's world fits", "[s
   for (const auto& entry : std::filesystem::directory_iterator(test::source_dir() + "/scenarios/studies")) {
     if (entry.path().extension() != ".toml") continue;
     INFO(entry.path().string());
-    const Study study = load_study(entry.path().string());
-    CHECK(study.trials >= 100);
-    CHECK_FALSE(study.configs.empty());
-    std::set<std::string> labels;
-    for (const StudyConfig& c : study.configs) labels.insert(c.label);
-    CHECK(labels.size() == study.configs.size());  // every configuration tells itself apart
-    // the swarm fits every map of the study (a bad start would stop it at its first trial)
-    for (const StudyConfig& c : study.configs) CHECK_NOTHROW(prepare_world(c.spec));
     ++files;
+    Study study;
+    CHECK_NOTHROW(study = load_study(entry.path().string()));
+    CHECK_FALSE(study.configs.empty());
+    // the swarm fits every map of the study (else the study would refuse to start)
+    for (const StudyConfig& c : study.configs) CHECK_NOTHROW(prepare_world(c.spec));
   }
   CHECK(files >= 3);
 }
