@@ -57,7 +57,7 @@ void traverse_ray(const GridGeometry& g, double ox, double oy, double dx, double
 }
 
 /// Steps `ray` until it ends, or has entered a cell outside the grid.
-inline void run_ray(GridRay& ray, const GridGeometry& g) {
+inline void run_ray(const GridGeometry& g, GridRay& ray) {
   while (g.inside(ray.ix(), ray.iy()) && ray.step()) {
   }
 }

@@ -27,7 +27,7 @@ Scan one_beam(double range, std::uint8_t hit) {
   s.range_m[0] = range;
   s.hit[0] = hit;
   GridRay ray(kGeo, s.origin, s.dir[0], range);
-  test::run_ray(ray, kGeo);
+  test::run_ray(kGeo, ray);
   s.end[0] = {ray.ix(), ray.iy()};
   list_every_cell(s, kGeo);
   return s;

@@ -91,7 +91,7 @@ TEST_CASE("a tile's counts, frontier sums and frontier rows always match its cel
       const double a = (rng() % 3600) * std::numbers::pi / 1800;
       scan.dir[k] = GridRay::dir(std::cos(a), std::sin(a));
       GridRay ray(geo, scan.origin, scan.dir[k], 0.02 * (1 + rng() % 9));
-      test::run_ray(ray, geo);
+      test::run_ray(geo, ray);
       scan.end[k] = {ray.ix(), ray.iy()};
       scan.hit[k] = rng() % 3 == 0 ? kHitWall : kHitNone;
     }

@@ -35,7 +35,7 @@ long scan_randomly(std::mt19937& rng, const GridGeometry& geo, LocalMap& map, st
     const double a = (rng() % 3600) * std::numbers::pi / 1800;
     scan.dir[b] = GridRay::dir(std::cos(a), std::sin(a));
     GridRay ray(geo, scan.origin, scan.dir[b], geo.resolution_m * (rng() % 600) / 100);
-    test::run_ray(ray, geo);
+    test::run_ray(geo, ray);
     scan.end[b] = {ray.ix(), ray.iy()};
     scan.hit[b] = rng() % 2 ? kHitWall : kHitNone;
   }
