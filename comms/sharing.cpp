@@ -10,6 +10,7 @@
 #include <xxhash.h>
 
 #include "engine/parallel.h"
+#include "engine/random.h"
 
 namespace swarmex::comms {
 
@@ -56,6 +57,33 @@ void make_room(std::vector<Slot>& table, std::size_t used, std::size_t least, Fr
 // tile objects hashed by address (they are at least 64 bytes apart)
 std::uint64_t address_key(const Tile* t) { return reinterpret_cast<std::uintptr_t>(t) >> 6; }
 }  // namespace
+
+void hear(const Radio& radio, std::uint64_t seed, std::uint64_t tick, int self, const double* x,
+          const double* y, const std::vector<int>& in_range, std::vector<int>& heard) {
+  heard.clear();
+  if (radio.loss > 0.0) {
+    const RandomStream draw(seed, static_cast<std::uint64_t>(self), Purpose::message_loss);
+    for (int j : in_range) {
+      if (!(draw.uniform(tick, static_cast<std::uint64_t>(j)) < radio.loss)) heard.push_back(j);
+    }
+  } else {
+    heard.assign(in_range.begin(), in_range.end());
+  }
+  const auto most = static_cast<std::size_t>(std::max(0, radio.max_partners));
+  if (most == 0 || heard.size() <= most) return;
+  thread_local std::vector<std::pair<double, int>> by_distance;
+  by_distance.clear();
+  for (int j : heard) {
+    const double dx = x[j] - x[self];
+    const double dy = y[j] - y[self];
+    by_distance.emplace_back(dx * dx + dy * dy, j);
+  }
+  const auto nth = by_distance.begin() + static_cast<std::ptrdiff_t>(most);
+  std::nth_element(by_distance.begin(), nth, by_distance.end());
+  heard.clear();
+  for (auto e = by_distance.begin(); e != nth; ++e) heard.push_back(e->second);
+  std::sort(heard.begin(), heard.end());
+}
 
 void RangeSharing::begin_round() {
   assert(phase_ == Phase::idle);

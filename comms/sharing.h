@@ -38,6 +38,24 @@ constexpr std::int64_t kTileBytes = Tile::kCells / 4 + 4;
   return kHeaderBytes + 3 * 8 + 4 * static_cast<std::int64_t>(beams);
 }
 
+/// Range mode's radio (docs/scenario.md): which of the robots in range a
+/// receiver hears at one of its control steps. By default, every one.
+struct Radio {
+  int max_partners = 0;  ///< at most this many, the nearest (0: no bound)
+  double loss = 0.0;     ///< probability that a message is lost
+  [[nodiscard]] bool hears_all() const { return max_partners <= 0 && loss <= 0.0; }
+};
+
+/// Of `in_range`, the robots within range of receiver `self` (ids
+/// ascending), puts in `heard` (ascending) those it hears at tick `tick`:
+/// each message is lost with probability `radio.loss` (the trial's stream
+/// for `self`, drawn at the tick and the sender's id, so no other draw or
+/// thread moves it), and of those that arrive the `radio.max_partners`
+/// nearest stay (by squared distance from x, y, the robots' positions;
+/// equal distances, lower id first).
+void hear(const Radio& radio, std::uint64_t seed, std::uint64_t tick, int self, const double* x,
+          const double* y, const std::vector<int>& in_range, std::vector<int>& heard);
+
 class RangeSharing {
  public:
   explicit RangeSharing(int robots)

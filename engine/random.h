@@ -20,6 +20,7 @@ enum class Purpose : std::uint64_t {
   beam_dropout = 4,
   actuation_noise = 5,
   map_generator = 6,
+  message_loss = 7,
 };
 
 class RandomStream {

@@ -81,6 +81,12 @@ const std::vector<KeyDef>& key_table() {
        "(one map shared by all)",
        {"none", "range", "global"}},
       {"sharing.range_m", &Spec::sharing_range_m, 0, kBig, true, "radio range of range mode"},
+      {"sharing.max_partners", &Spec::sharing_max_partners, 0, 65534, false,
+       "range mode's radio: a robot merges at most this many of the robots in range a control "
+       "step, the nearest (0 = every one)"},
+      {"sharing.loss", &Spec::sharing_loss, 0, 1, false,
+       "range mode's radio: probability that a message is lost (each sender, receiver and "
+       "control step drawn alone)"},
       {"start.x_m", &Spec::start_x_m, 0, kBig, false, "x of the first start position"},
       {"start.y_m", &Spec::start_y_m, 0, kBig, false, "y of the first start position"},
       {"start.spacing_m", &Spec::start_spacing_m, 0, kBig, true,

@@ -54,6 +54,8 @@ struct Spec {
   // sharing
   std::string sharing_mode = "none";
   double sharing_range_m = 3.0;
+  std::int64_t sharing_max_partners = 0;  // 0: every robot in range
+  double sharing_loss = 0.0;
   // start
   double start_x_m = 0.3;          ///< corner of the start lattice
   double start_y_m = 0.3;

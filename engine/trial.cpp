@@ -50,6 +50,8 @@ constexpr std::size_t kBufferKeep = 1 << 14;
 
 // per thread: the scan being taken and integrated (see scan_of below)
 thread_local Scan t_scan_;
+// the robots a receiver hears, where the radio does not hear all in range
+thread_local std::vector<int> t_heard_;
 
 /// Everything that changes during a trial, as flat arrays by robot id.
 struct State {
@@ -216,6 +218,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   }
   SwarmCoverage coverage_count(world.reachable);
   comms::RangeSharing range_sharing(sharing == SharingMode::range ? n : 0);
+  const comms::Radio radio{static_cast<int>(spec.sharing_max_partners), spec.sharing_loss};
 
   SettleTracker settle(n, static_cast<int>(std::lround(spec.stop_settle_window_s / dt)));
 
@@ -434,8 +437,15 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
         s.shared[i].clear();
         s.index.within(s.x[i], s.y[i], spec.sharing_range_m, i, s.neighbours[i]);
         s.neighbour_r[i] = spec.sharing_range_m;
-        range_sharing.collect(i, s.maps, s.neighbours[i].data(), static_cast<int>(s.neighbours[i].size()),
-                              s.shared[i], s.share[i], merge_walls ? &s.changes[i] : nullptr);
+        // (the list in range stays whole: control takes its neighbours from it)
+        const std::vector<int>* heard = &s.neighbours[i];
+        if (!radio.hears_all()) {
+          comms::hear(radio, seed, static_cast<std::uint64_t>(k), i, s.x.data(), s.y.data(), s.neighbours[i],
+                      t_heard_);
+          heard = &t_heard_;
+        }
+        range_sharing.collect(i, s.maps, heard->data(), static_cast<int>(heard->size()), s.shared[i], s.share[i],
+                              merge_walls ? &s.changes[i] : nullptr);
       });
       range_sharing.end_collect();
       lap(kShare);

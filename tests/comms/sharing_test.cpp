@@ -253,3 +253,93 @@ TEST_CASE("receivers that take their neighbours' install records get what readin
   CHECK(taken > 0);      // (installs were recorded)
   CHECK(new_walls > 0);  // (and merges made walls)
 }
+
+TEST_CASE("the radio hears every robot in range by default", "[sharing][radio]") {
+  const comms::Radio radio;
+  CHECK(radio.hears_all());
+  CHECK_FALSE(comms::Radio{3, 0.0}.hears_all());
+  CHECK_FALSE(comms::Radio{0, 0.1}.hears_all());
+}
+
+TEST_CASE("a radio with at most K partners hears the K nearest, ties by lower id", "[sharing][radio]") {
+  // robot 0 at the origin; 1..6 at distances 3, 1, 2, 1, 4, 2 m
+  const std::vector<double> x = {0, 3, 0, -2, 1, 0, 0};
+  const std::vector<double> y = {0, 0, 1, 0, 0, -4, 2};
+  const std::vector<int> in_range = {1, 2, 3, 4, 5, 6};
+  std::vector<int> heard;
+  comms::hear({1, 0.0}, 7, 0, 0, x.data(), y.data(), in_range, heard);
+  CHECK(heard == std::vector<int>{2});  // 2 and 4 tie at 1 m: the lower id
+  comms::hear({3, 0.0}, 7, 0, 0, x.data(), y.data(), in_range, heard);
+  CHECK(heard == std::vector<int>{2, 3, 4});  // then 3 and 6 tie at 2 m
+  comms::hear({4, 0.0}, 7, 0, 0, x.data(), y.data(), in_range, heard);
+  CHECK(heard == std::vector<int>{2, 3, 4, 6});
+  comms::hear({6, 0.0}, 7, 0, 0, x.data(), y.data(), in_range, heard);
+  CHECK(heard == in_range);
+  comms::hear({50, 0.0}, 7, 0, 0, x.data(), y.data(), in_range, heard);
+  CHECK(heard == in_range);
+}
+
+TEST_CASE("a lossy radio drops each message by its own draw, at the rate asked", "[sharing][radio]") {
+  constexpr int kRobots = 2001;
+  std::vector<double> x(kRobots), y(kRobots, 0.0);
+  for (int i = 0; i < kRobots; ++i) x[i] = 0.001 * i;
+  std::vector<int> all;
+  for (int i = 1; i < kRobots; ++i) all.push_back(i);
+  for (double p : {0.1, 0.5, 0.9}) {
+    std::vector<int> heard, again;
+    long kept = 0, ticks = 0;
+    for (std::uint64_t tick = 0; tick < 20; ++tick, ++ticks) {
+      comms::hear({0, p}, 42, tick, 0, x.data(), y.data(), all, heard);
+      REQUIRE(std::is_sorted(heard.begin(), heard.end()));
+      kept += static_cast<long>(heard.size());
+      // the same draw again, and a sender's fate does not hang on who
+      // else is in range
+      comms::hear({0, p}, 42, tick, 0, x.data(), y.data(), all, again);
+      REQUIRE(again == heard);
+      const std::vector<int> odd = [&] {
+        std::vector<int> v;
+        for (int j : all) {
+          if (j % 2 == 1) v.push_back(j);
+        }
+        return v;
+      }();
+      comms::hear({0, p}, 42, tick, 0, x.data(), y.data(), odd, again);
+      std::vector<int> heard_odd;
+      for (int j : heard) {
+        if (j % 2 == 1) heard_odd.push_back(j);
+      }
+      REQUIRE(again == heard_odd);
+    }
+    const double n = static_cast<double>(ticks) * static_cast<double>(all.size());
+    const double rate = 1.0 - static_cast<double>(kept) / n;
+    INFO("loss " << p << ": lost " << rate);
+    CHECK(std::abs(rate - p) < 4.0 * std::sqrt(p * (1 - p) / n));  // (four sigma)
+  }
+  std::vector<int> heard;
+  comms::hear({0, 1.0}, 42, 3, 0, x.data(), y.data(), all, heard);
+  CHECK(heard.empty());
+  // other seeds, ticks and receivers draw otherwise
+  std::vector<int> a, b, c, d;
+  comms::hear({0, 0.5}, 42, 3, 0, x.data(), y.data(), all, a);
+  comms::hear({0, 0.5}, 43, 3, 0, x.data(), y.data(), all, b);
+  comms::hear({0, 0.5}, 42, 4, 0, x.data(), y.data(), all, c);
+  std::vector<int> from_1 = all;
+  from_1[0] = 0;  // receiver 1 hears 0 and 2..2000
+  comms::hear({0, 0.5}, 42, 3, 1, x.data(), y.data(), from_1, d);
+  CHECK(a != b);
+  CHECK(a != c);
+  CHECK(a != d);
+}
+
+TEST_CASE("a lossy radio loses messages first, then keeps the nearest of those that arrive", "[sharing][radio]") {
+  constexpr int kRobots = 200;
+  std::vector<double> x(kRobots), y(kRobots, 0.0);
+  for (int i = 0; i < kRobots; ++i) x[i] = 0.01 * i;
+  std::vector<int> all;
+  for (int i = 1; i < kRobots; ++i) all.push_back(i);
+  std::vector<int> arrived, nearest;
+  comms::hear({0, 0.5}, 9, 11, 0, x.data(), y.data(), all, arrived);
+  comms::hear({5, 0.5}, 9, 11, 0, x.data(), y.data(), all, nearest);
+  REQUIRE(arrived.size() > 5);
+  CHECK(nearest == std::vector<int>(arrived.begin(), arrived.begin() + 5));  // (ids grow with distance)
+}

@@ -48,6 +48,22 @@ TEST_CASE("results are identical on 1, 2 and 8 threads, repeatedly", "[determini
   }
 }
 
+TEST_CASE("range sharing with a bounded, lossy radio is identical on 1, 2 and 8 threads", "[determinism][radio]") {
+  const World w = prepare_world(parse_scenario(
+      "", "det", {"robots=40", "time_limit_s=40", "sharing.mode=range", "sharing.max_partners=3",
+                  "sharing.loss=0.3", "start.spacing_m=0.25"}));
+  TrialOptions opt;
+  opt.grain = 1;
+  opt.trace = true;
+  const TrialResult ref = with_threads(1, [&] { return run_trial(w, 5, opt); });
+  REQUIRE(ref.summary.messages > 0);
+  for (int threads : {2, 8}) {
+    const TrialResult r = with_threads(threads, [&] { return run_trial(w, 5, opt); });
+    INFO(threads << " threads");
+    CHECK(first_difference(ref, r) == "");
+  }
+}
+
 TEST_CASE("with an exact sensor, skipping complete tiles changes nothing, on any thread count",
           "[determinism][complete]") {
   // no range noise, so maps track their complete tiles; beams still drop,

@@ -121,6 +121,34 @@ TEST_CASE("range sharing counts messages and bytes, global sharing one map", "[t
   CHECK(rn.summary.digest != rr.summary.digest);
 }
 
+TEST_CASE("range sharing's radio: a bound past the swarm changes nothing, total loss is no sharing",
+          "[trial][sharing][radio]") {
+  const std::vector<std::string> base = {"time_limit_s=30", "robots=10", "stop.when_settled=false",
+                                         "start.spacing_m=0.25"};
+  auto with = [&](std::vector<std::string> extra) {
+    extra.insert(extra.begin(), base.begin(), base.end());
+    return run_trial(world_of(extra), 3);
+  };
+  const TrialResult all = with({"sharing.mode=range"});
+  const TrialResult bound = with({"sharing.mode=range", "sharing.max_partners=9"});
+  CHECK(bound.summary.digest == all.summary.digest);
+  CHECK(bound.summary.messages == all.summary.messages);
+  const TrialResult none = with({"sharing.mode=none"});
+  const TrialResult lost = with({"sharing.mode=range", "sharing.loss=1"});
+  CHECK(lost.summary.digest == none.summary.digest);
+  CHECK(lost.coverage == none.coverage);
+  CHECK(lost.summary.messages == 0);
+  // one partner a step: at most one message a control step, fewer bytes
+  const TrialResult one = with({"sharing.mode=range", "sharing.max_partners=1"});
+  CHECK(one.summary.messages > 0);
+  CHECK(one.summary.messages <= one.summary.control_steps);
+  CHECK(one.summary.messages < all.summary.messages);
+  CHECK(one.summary.digest != all.summary.digest);
+  const TrialResult half = with({"sharing.mode=range", "sharing.loss=0.5"});
+  CHECK(half.summary.messages > all.summary.messages / 4);
+  CHECK(half.summary.messages < 3 * all.summary.messages / 4);
+}
+
 TEST_CASE("the 1, 2, 5 and 10 robot starts are prefixes of one list", "[trial][start]") {
   const World ten = world_of({"robots=10"});
   for (int n : {1, 2, 5}) {
