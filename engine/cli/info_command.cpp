@@ -82,7 +82,10 @@ int study_info(const std::string& path, bool json) {
   if (plan.shard.count > 1) fmt::print("shard      {}\n", plan.shard.text());
   fmt::print("trials     {} of {} done{}\n", done, planned,
              journal ? " (from the journal: the study is running or was interrupted; --resume finishes it)" : "");
-  fmt::print("{:>4}  {:<40} {:>9}  {:>16}  {:>18}  {:>8}\n", "id", "label", "trials", "coverage (95% CI)",
+  // the label column as wide as the longest label, so the columns line up
+  std::size_t width = 40;
+  for (const PlannedConfig& c : plan.configs) width = std::max(width, c.label.size());
+  fmt::print("{:>4}  {:<{}} {:>9}  {:>16}  {:>18}  {:>8}\n", "id", "label", width, "trials", "coverage (95% CI)",
              "t90 s (95% CI)", "rate40");
   auto ci = [](const stats::MeanCI& m, double scale, int digits) {
     if (m.n == 0) return std::string("-");
@@ -91,7 +94,7 @@ int study_info(const std::string& path, bool json) {
   };
   for (const PlannedConfig& c : plan.configs) {
     const ConfigStats st = config_stats(by_config[c.id]);
-    fmt::print("{:>4}  {:<40} {:>4}/{:<4}  {:>16}  {:>18}  {:>8}\n", c.id, c.label, by_config[c.id].size(),
+    fmt::print("{:>4}  {:<{}} {:>4}/{:<4}  {:>16}  {:>18}  {:>8}\n", c.id, c.label, width, by_config[c.id].size(),
                plan.planned_in_shard(c.id), ci(st.final_coverage, 100, 1), ci(st.t90_s, 1, 1),
                st.rate40.n ? fmt::format("{:.3f}", st.rate40.mean) : "-");
   }

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <filesystem>
 #include <regex>
+#include <sstream>
 #include <thread>
 
 #include "cli_helpers.h"
@@ -209,6 +210,48 @@ TEST_CASE("replay re-runs a trial and proves it with the digest", "[e2e][study][
   const Outcome bad = swarmex_cli("replay " + dir + "/s.h5 --config 0 --trial 0");
   CHECK(bad.code == 1);
   CHECK_THAT(bad.output, Catch::Contains("digest mismatch"));
+}
+
+TEST_CASE("a study over the radio's keys labels them, lines up its table and replays its trials",
+          "[e2e][study][radio]") {
+  const std::string dir = temp_dir("study-radio");
+  const std::string study = write_file(dir, "s.toml", R"(seed = 4
+trials = 3
+[scenario]
+robots = 12
+time_limit_s = 15
+map = "caves"
+[axes]
+sharing = [
+  { mode = "range", range_m = 3.0 },
+  { mode = "range", range_m = 3.0, max_partners = 2 },
+  { mode = "range", range_m = 3.0, loss = 0.5 },
+]
+)");
+  REQUIRE(swarmex_cli("study --quiet " + study + " --out " + dir + "/s.h5").code == 0);
+  const Outcome info = swarmex_cli("info " + dir + "/s.h5");
+  REQUIRE(info.code == 0);
+  CHECK_THAT(info.output, Catch::Contains("caves/12/vf-frontier/range-3m/sharing.max_partners=2 "));
+  CHECK_THAT(info.output, Catch::Contains("caves/12/vf-frontier/range-3m/sharing.loss=0.5 "));
+  // every row's trial count sits under the header's "trials"
+  std::istringstream lines(info.output);
+  std::string line;
+  std::size_t header = std::string::npos;
+  int rows = 0;
+  while (std::getline(lines, line)) {
+    if (line.find("  id  label") == 0) header = line.find("trials");
+    if (header == std::string::npos || line.find(" 3/3") == std::string::npos) continue;
+    INFO(line);
+    CHECK(line.find("3/3") + 1 == header + 1);  // (the "/" under the "r")
+    ++rows;
+  }
+  CHECK(rows == 3);
+  for (const char* config : {"1", "2"}) {
+    const Outcome r = swarmex_cli("replay " + dir + "/s.h5 --config " + std::string(config) + " --trial 2");
+    INFO(r.output);
+    CHECK(r.code == 0);
+    CHECK_THAT(r.output, Catch::Contains("matches the study"));
+  }
 }
 
 TEST_CASE("replay of a study still in its journal finds a map given by a relative path",
