@@ -1,6 +1,7 @@
 #pragma once
 // Map sharing between robots (model.md): `range` sends a robot's local map to
-// every robot within R, merged by the join; `global` gives all robots one map.
+// every robot within R that hears it (Radio), merged by the join; `global`
+// gives all robots one map.
 // Range sharing sends deltas: after a merge the receiver knows at least what
 // the sender knew, cell by cell, so the join can only add something in the
 // tiles the sender changed since, or where the receiver's own knowledge fell

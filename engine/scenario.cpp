@@ -86,7 +86,7 @@ const std::vector<KeyDef>& key_table() {
        "step, the nearest (0 = every one)"},
       {"sharing.loss", &Spec::sharing_loss, 0, 1, false,
        "range mode's radio: probability that a message is lost (each sender, receiver and "
-       "control step drawn alone)"},
+       "control step drawn independently)"},
       {"start.x_m", &Spec::start_x_m, 0, kBig, false, "x of the first start position"},
       {"start.y_m", &Spec::start_y_m, 0, kBig, false, "y of the first start position"},
       {"start.spacing_m", &Spec::start_spacing_m, 0, kBig, true,

@@ -2,6 +2,7 @@
 // What a study run is (its plan) and what each finished trial leaves (its
 // record): the common currency of the runner, the journal and the HDF5 file.
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -35,6 +36,11 @@ struct StudyPlan {
   std::vector<std::string> axis_names;
   std::vector<PlannedConfig> configs;
 
+  /// The width of a label column: the longest label, at least `least`.
+  [[nodiscard]] std::size_t label_width(std::size_t least) const {
+    for (const PlannedConfig& c : configs) least = std::max(least, c.label.size());
+    return least;
+  }
   /// Trials of configuration c that this shard runs.
   [[nodiscard]] int planned_in_shard(int c) const {
     int n = 0;

@@ -32,7 +32,7 @@ double seconds_since(Clock::time_point t0) {
 }
 
 // one line a configuration when its last trial is in
-std::string config_summary(const PlannedConfig& c, const std::vector<TrialRecord>& records) {
+std::string config_summary(const PlannedConfig& c, const std::vector<TrialRecord>& records, std::size_t width) {
   std::vector<const TrialRecord*> rs;
   for (const TrialRecord& r : records) rs.push_back(&r);
   const ConfigStats st = config_stats(rs);
@@ -43,8 +43,8 @@ std::string config_summary(const PlannedConfig& c, const std::vector<TrialRecord
     return std::string(b);
   };
   char buf[512];
-  int n = std::snprintf(buf, sizeof buf, "  [%3d] %-36s %4zu trials  coverage %5.1f%% +- %s", c.id,
-                        c.label.c_str(), records.size(), 100 * st.final_coverage.mean,
+  int n = std::snprintf(buf, sizeof buf, "  [%3d] %-*s %4zu trials  coverage %5.1f%% +- %s", c.id,
+                        static_cast<int>(width), c.label.c_str(), records.size(), 100 * st.final_coverage.mean,
                         pm(st.final_coverage.half_width, 100).c_str());
   if (st.t90_s.n > 0) {
     std::snprintf(buf + n, sizeof buf - n, "  t90 %6.1f s +- %s (%zu reached 90%%)", st.t90_s.mean,
@@ -218,7 +218,7 @@ StudyRunReport run_study(const Study& study, const std::string& out_path,
       if (options.quiet) continue;
       if (config_done) {
         if (tty) std::fprintf(stderr, "\r%100s\r", "");
-        std::printf("%s\n", config_summary(plan.configs[c], per_config[c]).c_str());
+        std::printf("%s\n", config_summary(plan.configs[c], per_config[c], plan.label_width(36)).c_str());
         std::fflush(stdout);
       }
       if (seconds_since(last_print) > (tty ? 0.25 : 30.0) || finished == total) {

@@ -2,7 +2,6 @@
 
 #include <spdlog/fmt/fmt.h>
 
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <optional>
@@ -82,9 +81,7 @@ int study_info(const std::string& path, bool json) {
   if (plan.shard.count > 1) fmt::print("shard      {}\n", plan.shard.text());
   fmt::print("trials     {} of {} done{}\n", done, planned,
              journal ? " (from the journal: the study is running or was interrupted; --resume finishes it)" : "");
-  // the label column as wide as the longest label, so the columns line up
-  std::size_t width = 40;
-  for (const PlannedConfig& c : plan.configs) width = std::max(width, c.label.size());
+  const std::size_t width = plan.label_width(40);
   fmt::print("{:>4}  {:<{}} {:>9}  {:>16}  {:>18}  {:>8}\n", "id", "label", width, "trials", "coverage (95% CI)",
              "t90 s (95% CI)", "rate40");
   auto ci = [](const stats::MeanCI& m, double scale, int digits) {

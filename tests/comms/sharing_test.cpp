@@ -285,6 +285,10 @@ TEST_CASE("a lossy radio drops each message by its own draw, at the rate asked",
   for (int i = 0; i < kRobots; ++i) x[i] = 0.001 * i;
   std::vector<int> all;
   for (int i = 1; i < kRobots; ++i) all.push_back(i);
+  std::vector<int> odd;
+  for (int j : all) {
+    if (j % 2 == 1) odd.push_back(j);
+  }
   for (double p : {0.1, 0.5, 0.9}) {
     std::vector<int> heard, again;
     long kept = 0, ticks = 0;
@@ -296,13 +300,6 @@ TEST_CASE("a lossy radio drops each message by its own draw, at the rate asked",
       // else is in range
       comms::hear({0, p}, 42, tick, 0, x.data(), y.data(), all, again);
       REQUIRE(again == heard);
-      const std::vector<int> odd = [&] {
-        std::vector<int> v;
-        for (int j : all) {
-          if (j % 2 == 1) v.push_back(j);
-        }
-        return v;
-      }();
       comms::hear({0, p}, 42, tick, 0, x.data(), y.data(), odd, again);
       std::vector<int> heard_odd;
       for (int j : heard) {
@@ -320,12 +317,11 @@ TEST_CASE("a lossy radio drops each message by its own draw, at the rate asked",
   CHECK(heard.empty());
   // other seeds, ticks and receivers draw otherwise
   std::vector<int> a, b, c, d;
-  comms::hear({0, 0.5}, 42, 3, 0, x.data(), y.data(), all, a);
-  comms::hear({0, 0.5}, 43, 3, 0, x.data(), y.data(), all, b);
-  comms::hear({0, 0.5}, 42, 4, 0, x.data(), y.data(), all, c);
-  std::vector<int> from_1 = all;
-  from_1[0] = 0;  // receiver 1 hears 0 and 2..2000
-  comms::hear({0, 0.5}, 42, 3, 1, x.data(), y.data(), from_1, d);
+  const std::vector<int> common(all.begin() + 1, all.end());  // 2..2000, in range of 0 and of 1
+  comms::hear({0, 0.5}, 42, 3, 0, x.data(), y.data(), common, a);
+  comms::hear({0, 0.5}, 43, 3, 0, x.data(), y.data(), common, b);
+  comms::hear({0, 0.5}, 42, 4, 0, x.data(), y.data(), common, c);
+  comms::hear({0, 0.5}, 42, 3, 1, x.data(), y.data(), common, d);
   CHECK(a != b);
   CHECK(a != c);
   CHECK(a != d);

@@ -242,7 +242,7 @@ sharing = [
     if (line.find("  id  label") == 0) header = line.find("trials");
     if (header == std::string::npos || line.find(" 3/3") == std::string::npos) continue;
     INFO(line);
-    CHECK(line.find("3/3") + 1 == header + 1);  // (the "/" under the "r")
+    CHECK(line.find("3/3") == header);  // (right-aligned alike: "   3/3   " under "   trials")
     ++rows;
   }
   CHECK(rows == 3);

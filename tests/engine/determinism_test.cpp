@@ -57,7 +57,7 @@ TEST_CASE("range sharing with a bounded, lossy radio is identical on 1, 2 and 8 
   opt.trace = true;
   const TrialResult ref = with_threads(1, [&] { return run_trial(w, 5, opt); });
   REQUIRE(ref.summary.messages > 0);
-  for (int threads : {2, 8}) {
+  for (int threads : {2, 3, 8, 2, 8}) {
     const TrialResult r = with_threads(threads, [&] { return run_trial(w, 5, opt); });
     INFO(threads << " threads");
     CHECK(first_difference(ref, r) == "");

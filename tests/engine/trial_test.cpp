@@ -130,6 +130,7 @@ TEST_CASE("range sharing's radio: a bound past the swarm changes nothing, total 
     return run_trial(world_of(extra), 3);
   };
   const TrialResult all = with({"sharing.mode=range"});
+  // (9 others: the bound is taken, and keeps everyone)
   const TrialResult bound = with({"sharing.mode=range", "sharing.max_partners=9"});
   CHECK(bound.summary.digest == all.summary.digest);
   CHECK(bound.summary.messages == all.summary.messages);
