@@ -230,6 +230,8 @@ def _flatten_axes(t: dict, prefix: str = "") -> dict:
 
 
 LABEL_PART = {"map": 0, "robots": 1, "controller": 2, "sharing": 3, "sharing.mode": 3, "sharing.range_m": 3}
+# the keys a label's first parts show (engine/study.cpp); an axis' other keys follow as KEY=VALUE
+IN_LABEL = {"map", "robots", "controller", "sharing.mode", "sharing.range_m"}
 
 
 def _own_attrs(c: Config, axis: str) -> tuple:
@@ -294,6 +296,11 @@ def resolve_axes(st: Study) -> None:
             text = None
             if a in LABEL_PART and len(parts) > LABEL_PART[a]:
                 text = parts[LABEL_PART[a]]
+                # other keys of the same table (sharing = [{ mode = "range", loss = 0.5 }])
+                more = [f"{k[len(a) + 1:]}={_toml_plain(v)}" for k, v in _own_attrs(c, a)
+                        if k.startswith(a + ".") and k not in IN_LABEL]
+                if more:
+                    text = ", ".join([text] + more)
             else:
                 hit = [p for p in parts if p.startswith(a + "=")]
                 if hit:
@@ -909,7 +916,7 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT,
         if len(values) < 2 or not mine:
             d.p(f"Only one value ({', '.join(values)}): nothing to compare.")
             continue
-        d.p(f"Values: {', '.join(values)}. Held fixed: {', '.join('`' + o + '`' for o in others) or 'nothing'} "
+        d.p(f"Values: {'; '.join(values)}. Held fixed: {', '.join('`' + o + '`' for o in others) or 'nothing'} "
             f"({len(groups)} group{'s' if len(groups) != 1 else ''}).")
         for m in METRICS:
             fam = [c for c in mine if c["metric"] == m["key"]]

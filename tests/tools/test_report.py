@@ -389,6 +389,33 @@ class SharingStudy(unittest.TestCase):
         self.assertIn("axis:", rep["study"]["axis_grouping"])
 
 
+class RadioStudy(unittest.TestCase):
+    """Values of one axis that differ only in keys the label lists after its parts."""
+
+    def test_values_named_by_every_key_they_set(self):
+        text = ('seed = 3\ntrials = 10\n[scenario]\nrobots = 10\n[axes]\nsharing = [{ mode = "range" }, '
+                '{ mode = "range", max_partners = 2 }, { mode = "range", loss = 0.5 }]\n')
+        configs = []
+        for extra, level in (({}, 0.85), ({"sharing.max_partners": "2"}, 0.9), ({"sharing.loss": "0.5"}, 0.95)):
+            tail = "".join(f"/{k}={v}" for k, v in extra.items())
+            configs.append(dict(label=f"caves/10/vf-frontier/range-3m{tail}", map_label="caves",
+                                done=np.ones(10, bool), level=level,
+                                axis={"sharing.mode": "'range'", "sharing.range_m": "3.0", **extra}))
+        with tempfile.TemporaryDirectory() as tmp:
+            h5 = os.path.join(tmp, "s.h5")
+            write_study(h5, text, ["sharing"], configs, 10, seconds=41)
+            p = run_report(h5, os.path.join(tmp, "out"))
+            self.assertEqual(p.returncode, 0, p.stderr)
+            with open(os.path.join(tmp, "out", "report.json")) as fh:
+                rep = json.load(fh)
+            with open(os.path.join(tmp, "out", "report.md")) as fh:
+                md = fh.read()
+        values = {(c["a_value"], c["b_value"]) for c in rep["comparisons"] if c["axis"] == "sharing"}
+        self.assertEqual(values, {("range-3m, max_partners=2", "range-3m"), ("range-3m, loss=0.5", "range-3m"),
+                                  ("range-3m, loss=0.5", "range-3m, max_partners=2")})
+        self.assertIn("| - | range-3m, loss=0.5 | range-3m, max_partners=2 |", md)
+
+
 class BadInput(unittest.TestCase):
     def test_not_a_study(self):
         with tempfile.TemporaryDirectory() as tmp:
