@@ -4,8 +4,10 @@
 // profile and CSV rows (prefix "csv,").
 //
 //   build/bench/scaling [--seconds S] [--rows 100,1000,10000] [--sharing range,global,none]
-//                       [--threads 1,2] [--ceiling]
+//                       [--threads 1,2] [--ceiling] [--set KEY=VALUE ...]
 //
+// --set (repeatable) changes a scenario key of every row, as `swarmex run
+// --set` does (`--set sharing.max_partners=2`, `--set forces.frontier_far_m=4`).
 // floor_s is the floor for the row: every grid cell the beams
 // entered at 2 ns, spread over the threads. --ceiling also runs, for each
 // thread count T above 1, T copies of the row's trial at once (one thread
@@ -26,6 +28,7 @@
 #include <thread>
 #include <vector>
 
+#include "engine/error.h"
 #include "engine/parallel.h"
 #include "engine/trial.h"
 
@@ -55,18 +58,24 @@ struct Measured {
 // runs one configuration in a child process; the child reports on a pipe.
 // `independent`: `threads` copies of the trial at once, one thread each,
 // instead of one trial on `threads` threads
-Measured measure(const Row& row, const std::string& sharing, int threads, double seconds, bool independent) {
+// the row's scenario, with the user's settings last
+Spec row_spec(const Row& row, const std::string& sharing, double seconds, const std::vector<std::string>& sets) {
+  std::vector<std::string> all = {"map=caves", "controller=vf-frontier", "robots=" + std::to_string(row.robots),
+                                  "world_size_m=" + std::to_string(row.world_m), "sharing.mode=" + sharing,
+                                  "sharing.range_m=3", "time_limit_s=" + std::to_string(seconds),
+                                  "stop.when_explored=false", "stop.when_settled=false"};
+  all.insert(all.end(), sets.begin(), sets.end());
+  return parse_scenario("", "scaling", all);
+}
+
+Measured measure(const Row& row, const std::string& sharing, int threads, double seconds, bool independent,
+                 const std::vector<std::string>& sets) {
   int fd[2];
   if (pipe(fd) != 0) return {};
   const pid_t pid = fork();
   if (pid == 0) {
     close(fd[0]);
-    const Spec spec = parse_scenario(
-        "", "scaling",
-        {"map=caves", "controller=vf-frontier", "robots=" + std::to_string(row.robots),
-         "world_size_m=" + std::to_string(row.world_m), "sharing.mode=" + sharing,
-         "sharing.range_m=3", "time_limit_s=" + std::to_string(seconds),
-         "stop.when_explored=false", "stop.when_settled=false"});
+    const Spec spec = row_spec(row, sharing, seconds, sets);
     const auto t0 = std::chrono::steady_clock::now();
     const World world = prepare_world(spec);
     const auto t1 = std::chrono::steady_clock::now();
@@ -115,8 +124,9 @@ int main(int argc, char** argv) {
   std::vector<std::string> threads_arg = {"1", "2"};
   constexpr const char* kUsage =
       "usage: scaling [--seconds S] [--rows 100,1000,10000] [--sharing range,global,none] "
-      "[--threads 1,2] [--ceiling]\n";
+      "[--threads 1,2] [--ceiling] [--set KEY=VALUE ...]\n";
   bool ceiling = false;
+  std::vector<std::string> sets;
   for (int a = 1; a < argc; a += 2) {
     if (!std::strcmp(argv[a], "--ceiling")) {
       ceiling = true;
@@ -124,7 +134,8 @@ int main(int argc, char** argv) {
       continue;
     }
     const bool known = !std::strcmp(argv[a], "--seconds") || !std::strcmp(argv[a], "--rows") ||
-                       !std::strcmp(argv[a], "--sharing") || !std::strcmp(argv[a], "--threads");
+                       !std::strcmp(argv[a], "--sharing") || !std::strcmp(argv[a], "--threads") ||
+                       !std::strcmp(argv[a], "--set");
     if (!known || a + 1 >= argc) {
       // the full suite runs for most of an hour: never start it by mistake
       std::fputs(kUsage, !std::strcmp(argv[a], "--help") ? stdout : stderr);
@@ -140,7 +151,16 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[a], "--rows")) rows_arg = split(argv[a + 1]);
     if (!std::strcmp(argv[a], "--sharing")) sharings = split(argv[a + 1]);
     if (!std::strcmp(argv[a], "--threads")) threads_arg = split(argv[a + 1]);
+    if (!std::strcmp(argv[a], "--set")) sets.emplace_back(argv[a + 1]);
   }
+  // a bad setting stops the suite before any row runs, with the scenario's message
+  try {
+    for (const std::string& sharing : sharings) row_spec({100, 30}, sharing, seconds, sets);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  }
+  for (const std::string& set : sets) std::printf("every row with --set %s\n", set.c_str());
   if (ceiling && (threads_arg.empty() || threads_arg.front() != "1")) {
     std::fputs("--ceiling compares with one thread: --threads must list 1 first\n", stderr);
     return 2;
@@ -155,7 +175,7 @@ int main(int argc, char** argv) {
       double one_thread_trial = 0;
       for (const std::string& t : threads_arg) {
         const int threads = std::atoi(t.c_str());
-        const Measured m = measure(row, sharing, threads, seconds, false);
+        const Measured m = measure(row, sharing, threads, seconds, false, sets);
         if (!m.ok) {
           std::printf("%7d %4.0f m %7s %7d   failed\n", row.robots, row.world_m, sharing.c_str(), threads);
           continue;
@@ -179,7 +199,7 @@ int main(int argc, char** argv) {
         csv.emplace_back(line);
         if (threads == 1) one_thread_trial = m.trial;
         if (ceiling && threads > 1 && one_thread_trial > 0) {
-          const Measured c = measure(row, sharing, threads, seconds, true);
+          const Measured c = measure(row, sharing, threads, seconds, true, sets);
           if (!c.ok) continue;
           std::snprintf(line, sizeof line,
                         "%7d %4.0f m %7s %7d %13.2f %13.2f %13.2f %9.0f%%", row.robots, row.world_m,
