@@ -55,9 +55,6 @@ struct Measured {
   bool ok = false;
 };
 
-// runs one configuration in a child process; the child reports on a pipe.
-// `independent`: `threads` copies of the trial at once, one thread each,
-// instead of one trial on `threads` threads
 // the row's scenario, with the user's settings last
 Spec row_spec(const Row& row, const std::string& sharing, double seconds, const std::vector<std::string>& sets) {
   std::vector<std::string> all = {"map=caves", "controller=vf-frontier", "robots=" + std::to_string(row.robots),
@@ -68,6 +65,9 @@ Spec row_spec(const Row& row, const std::string& sharing, double seconds, const 
   return parse_scenario("", "scaling", all);
 }
 
+// runs one configuration in a child process; the child reports on a pipe.
+// `independent`: `threads` copies of the trial at once, one thread each,
+// instead of one trial on `threads` threads
 Measured measure(const Row& row, const std::string& sharing, int threads, double seconds, bool independent,
                  const std::vector<std::string>& sets) {
   int fd[2];

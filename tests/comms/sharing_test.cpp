@@ -279,12 +279,23 @@ TEST_CASE("a radio with at most K partners hears the K nearest, ties by lower id
   CHECK(heard == in_range);
 }
 
+namespace {
+// robots 0..n-1 on the x axis, `spacing` apart, and the ids of all but robot 0
+struct RobotsOnALine {
+  std::vector<double> x, y;
+  std::vector<int> others;
+  RobotsOnALine(int n, double spacing) : x(static_cast<std::size_t>(n)), y(static_cast<std::size_t>(n), 0.0) {
+    for (int i = 0; i < n; ++i) x[i] = spacing * i;
+    for (int i = 1; i < n; ++i) others.push_back(i);
+  }
+};
+}  // namespace
+
 TEST_CASE("a lossy radio drops each message by its own draw, at the rate asked", "[sharing][radio]") {
-  constexpr int kRobots = 2001;
-  std::vector<double> x(kRobots), y(kRobots, 0.0);
-  for (int i = 0; i < kRobots; ++i) x[i] = 0.001 * i;
-  std::vector<int> all;
-  for (int i = 1; i < kRobots; ++i) all.push_back(i);
+  const RobotsOnALine line(2001, 0.001);
+  const std::vector<double>& x = line.x;
+  const std::vector<double>& y = line.y;
+  const std::vector<int>& all = line.others;
   std::vector<int> odd;
   for (int j : all) {
     if (j % 2 == 1) odd.push_back(j);
@@ -328,14 +339,10 @@ TEST_CASE("a lossy radio drops each message by its own draw, at the rate asked",
 }
 
 TEST_CASE("a lossy radio loses messages first, then keeps the nearest of those that arrive", "[sharing][radio]") {
-  constexpr int kRobots = 200;
-  std::vector<double> x(kRobots), y(kRobots, 0.0);
-  for (int i = 0; i < kRobots; ++i) x[i] = 0.01 * i;
-  std::vector<int> all;
-  for (int i = 1; i < kRobots; ++i) all.push_back(i);
+  const RobotsOnALine line(200, 0.01);
   std::vector<int> arrived, nearest;
-  comms::hear({0, 0.5}, 9, 11, 0, x.data(), y.data(), all, arrived);
-  comms::hear({5, 0.5}, 9, 11, 0, x.data(), y.data(), all, nearest);
+  comms::hear({0, 0.5}, 9, 11, 0, line.x.data(), line.y.data(), line.others, arrived);
+  comms::hear({5, 0.5}, 9, 11, 0, line.x.data(), line.y.data(), line.others, nearest);
   REQUIRE(arrived.size() > 5);
   CHECK(nearest == std::vector<int>(arrived.begin(), arrived.begin() + 5));  // (ids grow with distance)
 }

@@ -109,6 +109,19 @@ def run_report(study, out, *extra):
                           capture_output=True, text=True, timeout=300)
 
 
+def report_of(test, study_text, axes, configs, trials, seconds):
+    """Writes a study file, reports on it, and returns (report.json, report.md)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        h5 = os.path.join(tmp, "s.h5")
+        write_study(h5, study_text, axes, configs, trials, seconds=seconds)
+        p = run_report(h5, os.path.join(tmp, "out"))
+        test.assertEqual(p.returncode, 0, p.stderr)
+        with open(os.path.join(tmp, "out", "report.json")) as fh:
+            rep = json.load(fh)
+        with open(os.path.join(tmp, "out", "report.md")) as fh:
+            return rep, fh.read()
+
+
 CTRL_TOML = """seed = 7
 trials = 12
 
@@ -363,15 +376,7 @@ class SharingStudy(unittest.TestCase):
                       if c["axis"] == axis and c["metric"] == "final_coverage")
 
     def check(self, study_text):
-        with tempfile.TemporaryDirectory() as tmp:
-            h5 = os.path.join(tmp, "s.h5")
-            write_study(h5, study_text, ["map", "sharing"], sharing_configs(), 10, seconds=41)
-            p = run_report(h5, os.path.join(tmp, "out"))
-            self.assertEqual(p.returncode, 0, p.stderr)
-            with open(os.path.join(tmp, "out", "report.json")) as fh:
-                rep = json.load(fh)
-            with open(os.path.join(tmp, "out", "report.md")) as fh:
-                md = fh.read()
+        rep, md = report_of(self, study_text, ["map", "sharing"], sharing_configs(), 10, 41)
         # sharing: the three values within each map; map: the same sharing on both maps
         self.assertEqual(self.pairs(rep, "sharing"), [(1, 0), (2, 0), (2, 1), (4, 3), (5, 3), (5, 4)])
         self.assertEqual(self.pairs(rep, "map"), [(3, 0), (4, 1), (5, 2)])
@@ -401,15 +406,7 @@ class RadioStudy(unittest.TestCase):
             configs.append(dict(label=f"caves/10/vf-frontier/range-3m{tail}", map_label="caves",
                                 done=np.ones(10, bool), level=level,
                                 axis={"sharing.mode": "'range'", "sharing.range_m": "3.0", **extra}))
-        with tempfile.TemporaryDirectory() as tmp:
-            h5 = os.path.join(tmp, "s.h5")
-            write_study(h5, text, ["sharing"], configs, 10, seconds=41)
-            p = run_report(h5, os.path.join(tmp, "out"))
-            self.assertEqual(p.returncode, 0, p.stderr)
-            with open(os.path.join(tmp, "out", "report.json")) as fh:
-                rep = json.load(fh)
-            with open(os.path.join(tmp, "out", "report.md")) as fh:
-                md = fh.read()
+        rep, md = report_of(self, text, ["sharing"], configs, 10, 41)
         values = {(c["a_value"], c["b_value"]) for c in rep["comparisons"] if c["axis"] == "sharing"}
         self.assertEqual(values, {("range-3m, max_partners=2", "range-3m"), ("range-3m, loss=0.5", "range-3m"),
                                   ("range-3m, loss=0.5", "range-3m, max_partners=2")})
