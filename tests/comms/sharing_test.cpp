@@ -302,8 +302,9 @@ TEST_CASE("a lossy radio drops each message by its own draw, at the rate asked",
   }
   for (double p : {0.1, 0.5, 0.9}) {
     std::vector<int> heard, again;
-    long kept = 0, ticks = 0;
-    for (std::uint64_t tick = 0; tick < 20; ++tick, ++ticks) {
+    constexpr int kTicks = 20;
+    long kept = 0;
+    for (std::uint64_t tick = 0; tick < kTicks; ++tick) {
       comms::hear({0, p}, 42, tick, 0, x.data(), y.data(), all, heard);
       REQUIRE(std::is_sorted(heard.begin(), heard.end()));
       kept += static_cast<long>(heard.size());
@@ -318,7 +319,7 @@ TEST_CASE("a lossy radio drops each message by its own draw, at the rate asked",
       }
       REQUIRE(again == heard_odd);
     }
-    const double n = static_cast<double>(ticks) * static_cast<double>(all.size());
+    const double n = kTicks * static_cast<double>(all.size());
     const double rate = 1.0 - static_cast<double>(kept) / n;
     INFO("loss " << p << ": lost " << rate);
     CHECK(std::abs(rate - p) < 4.0 * std::sqrt(p * (1 - p) / n));  // (four sigma)

@@ -48,7 +48,8 @@ TEST_CASE("results are identical on 1, 2 and 8 threads, repeatedly", "[determini
   }
 }
 
-TEST_CASE("range sharing with a bounded, lossy radio is identical on 1, 2 and 8 threads", "[determinism][radio]") {
+TEST_CASE("range sharing with a bounded, lossy radio is identical on 1, 2, 3 and 8 threads",
+          "[determinism][radio]") {
   const World w = prepare_world(parse_scenario(
       "", "det", {"robots=40", "time_limit_s=40", "sharing.mode=range", "sharing.max_partners=3",
                   "sharing.loss=0.3", "start.spacing_m=0.25"}));

@@ -144,6 +144,7 @@ TEST_CASE("range sharing's radio: a bound past the swarm changes nothing, total 
   CHECK(one.summary.messages > 0);
   CHECK(one.summary.messages <= one.summary.control_steps);
   CHECK(one.summary.messages < all.summary.messages);
+  CHECK(one.summary.bytes < all.summary.bytes);
   CHECK(one.summary.digest != all.summary.digest);
   const TrialResult half = with({"sharing.mode=range", "sharing.loss=0.5"});
   CHECK(half.summary.messages > all.summary.messages / 4);
