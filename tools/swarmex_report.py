@@ -417,6 +417,52 @@ def compare(st: Study, n_boot: int = N_BOOT) -> list:
     return out
 
 
+def robots_of(c: Config) -> int:
+    return int(float(_toml_plain(c.axis_attrs["robots"])))
+
+
+def size_scaling(st: Study, n_boot: int = N_BOOT) -> list:
+    """How rate40 and crowding change with swarm size, for every group of
+    configurations equal on every axis but ``robots`` (none without that axis).
+
+    Per configuration: rate40 and its share a robot, and collisions (stalled
+    moves, counted per robot and tick) per robot-second of the trial; from the
+    next smaller size of the group on, the scaling exponent of rate40 with its
+    bootstrap interval (seed [base, 100, this id, that id]).
+    """
+    if "robots" not in st.axes:
+        return []
+    out = []
+    for fixed, members in axis_groups(st, "robots")[1]:
+        members = sorted(members, key=lambda c: (robots_of(c), c.id))
+        if len({robots_of(c) for c in members}) < 2:
+            continue
+        rows = []
+        prev = None
+        for c in members:
+            n = robots_of(c)
+            r40 = c.data["rate40"]
+            r = S.mean_ci(r40, LEVEL)
+            if "collisions" in c.data and "stop_time_s" in c.data:
+                crowd = S.mean_ci(c.data["collisions"] / (n * c.data["stop_time_s"]), LEVEL)
+            else:  # (a file written before they were kept)
+                crowd = S.mean_ci([], LEVEL)
+            row = dict(config=c.id, label=c.label, robots=n, n_done=c.n_done,
+                       rate40=dict(mean=r.mean, lo=r.lo, hi=r.hi, n=r.n),
+                       rate40_per_robot=r.mean / n,
+                       collisions_per_robot_s=dict(mean=crowd.mean, lo=crowd.lo, hi=crowd.hi, n=crowd.n),
+                       exponent=None)
+            if prev is not None and robots_of(prev) < n:
+                seed = [S.BOOTSTRAP_SEED, 100, c.id, prev.id]
+                k, lo, hi = S.scaling_exponent_ci(r40, prev.data["rate40"], n, robots_of(prev), n_boot=n_boot,
+                                                  level=LEVEL, seed=seed)
+                row["exponent"] = dict(value=k, lo=lo, hi=hi, from_robots=robots_of(prev), bootstrap_seed=seed)
+            rows.append(row)
+            prev = c
+        out.append(dict(fixed=fixed, rows=rows))
+    return out
+
+
 # --------------------------------------------------------------------------
 # figures
 
@@ -554,6 +600,36 @@ def coverage_figure(st: Study, map_label: str, members: list, outdir: str, stem:
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), frameon=False, ncols=ncol,
               handlelength=3.2, title=_legend_title(st, members), title_fontsize=9)
     return _save(fig, outdir, f"coverage_{stem}")
+
+
+def size_figure(scaling: list, outdir: str) -> dict:
+    """rate40 and collisions per robot-second against swarm size, one line per group."""
+    plt = _mpl()
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(7.6, 3.6), layout="constrained")
+    for k, g in enumerate(scaling):
+        rows = [r for r in g["rows"] if r["n_done"] > 0]
+        n = np.array([r["robots"] for r in rows], float)
+        style = dict(color=_colour(k), marker=MARKERS[k % len(MARKERS)], linestyle=DASHES[k % len(DASHES)],
+                     capsize=2.5, label=g["fixed"])
+        for axis, key in ((ax, "rate40"), (bx, "collisions_per_robot_s")):
+            m = np.array([r[key]["mean"] for r in rows], float)
+            lo = np.array([r[key]["lo"] for r in rows], float)
+            hi = np.array([r[key]["hi"] for r in rows], float)
+            err = np.vstack([np.nan_to_num(m - lo), np.nan_to_num(hi - m)])
+            axis.errorbar(n, m, yerr=err, **style)
+        if k == 0 and len(rows) >= 2 and rows[0]["rate40"]["mean"] > 0:
+            ref = rows[0]["rate40"]["mean"] * n / n[0]
+            ax.plot(n, ref, color="0.55", linestyle=(0, (1, 2)), linewidth=1.2, label="in proportion to robots")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("robots")
+    ax.set_ylabel("rate40 (pp/s)")
+    bx.set_xscale("log")
+    bx.set_xlabel("robots")
+    bx.set_ylabel("collisions per robot-second")
+    bx.set_ylim(bottom=0)
+    ax.legend(loc="upper left", fontsize=8)
+    return _save(fig, outdir, "swarm_size")
 
 
 def _legend_name(st: Study, c: Config) -> str:
@@ -880,6 +956,33 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT,
         rows.append(r)
     d.table(["configuration"] + [m for m, _, _ in maps], rows)
 
+    scaling = size_scaling(st, n_boot=n_boot)
+    if scaling:
+        d.h(2, "Swarm size")
+        d.p("For each group of configurations that differ only in `robots`: rate40 (mean [95% CI]) and its share "
+            "a robot; the **scaling exponent** k of rate40 ~ robots^k from the next smaller size, "
+            "log(ratio of the means) / log(ratio of the sizes), with its percentile-bootstrap interval "
+            f"({n_boot} resamples, fixed seed): 1 when the robots added explore as fast as those before, 0 when "
+            "they add nothing, below 0 when they slow the swarm; and the **collisions per robot-second** "
+            "(moves that stalled on a wall or a robot, counted per robot and physics tick, over the robots and "
+            "the trial's simulated time), a measure of crowding.")
+        for g in scaling:
+            d.p(f"**{g['fixed']}**")
+            rows = []
+            for r in g["rows"]:
+                e = r["exponent"]
+                rows.append([r["robots"], r["n_done"], fci(r["rate40"]["mean"], r["rate40"]["lo"], r["rate40"]["hi"], 3),
+                             "-" if not math.isfinite(r["rate40_per_robot"]) else f"{r['rate40_per_robot']:.3g}",
+                             "-" if e is None else fci(e["value"], e["lo"], e["hi"], 2) + f" (from {e['from_robots']})",
+                             fci(r["collisions_per_robot_s"]["mean"], r["collisions_per_robot_s"]["lo"],
+                                 r["collisions_per_robot_s"]["hi"], 3)])
+            d.table(["robots", "done", "rate40 (pp/s)", "rate40 a robot", "scaling exponent [95% CI]",
+                     "collisions per robot-second"], rows, ["r", "r", "r", "r", "r", "r"])
+        f = size_figure(scaling, outdir)
+        figures.append(dict(kind="swarm_size", png=f["png"], svg=f["svg"]))
+        d.fig(f, "rate40 (pp/s, log scale) and collisions per robot-second against robots (log scale), "
+                 "mean and 95% CI, one line per group; the dotted line grows in proportion to robots")
+
     d.h(2, "Comparisons", anchor="comparisons")
     d.p("For each swept axis, every pair of configurations that differ only on that axis, all other axes "
         f"held fixed (groups found from {st.axis_grouping}). **A** is the later value in the study's list, "
@@ -1006,6 +1109,7 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT,
                       holm_family="all comparisons of one axis and one metric"),
         configs=cs,
         comparisons=comps,
+        swarm_size=scaling,
         figures=figures,
     )
     with open(os.path.join(outdir, "report.json"), "w", encoding="utf-8") as fh:

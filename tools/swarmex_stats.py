@@ -110,6 +110,27 @@ def mean_ci_columns(x: np.ndarray, level: float = 0.95):
     return m, m - h, m + h
 
 
+def _bootstrap_means(x: np.ndarray, y: np.ndarray, n_boot: int, seed):
+    """``n_boot`` replicate means of ``x`` and of ``y``, each resampled with
+    replacement at its own size, from ``numpy.random.Generator(PCG64(seed))``
+    (the draws of ``x`` before those of ``y`` in each chunk of replicates)."""
+    rng = np.random.Generator(np.random.PCG64(seed))
+    ma = np.empty(n_boot, dtype=float)
+    mb = np.empty(n_boot, dtype=float)
+    # chunks of at most ~4M drawn indices keep the memory small for big samples
+    chunk = max(1, int(4_000_000 // (x.size + y.size)))
+    for s in range(0, n_boot, chunk):
+        k = min(chunk, n_boot - s)
+        ma[s:s + k] = x[rng.integers(0, x.size, size=(k, x.size))].mean(axis=1)
+        mb[s:s + k] = y[rng.integers(0, y.size, size=(k, y.size))].mean(axis=1)
+    return ma, mb
+
+
+def _percentiles(reps: np.ndarray, level: float):
+    lo, hi = np.percentile(reps, [50.0 * (1.0 - level), 50.0 * (1.0 + level)])
+    return float(lo), float(hi)
+
+
 def bootstrap_diff_ci(a, b, n_boot: int = 10000, level: float = 0.95, seed=BOOTSTRAP_SEED):
     """Percentile bootstrap CI of ``mean(a) - mean(b)``, NaN ignored.
 
@@ -125,18 +146,32 @@ def bootstrap_diff_ci(a, b, n_boot: int = 10000, level: float = 0.95, seed=BOOTS
     x, y = _clean(a), _clean(b)
     if x.size == 0 or y.size == 0:
         return (math.nan, math.nan, math.nan)
-    diff = float(x.mean() - y.mean())
-    rng = np.random.Generator(np.random.PCG64(seed))
-    reps = np.empty(n_boot, dtype=float)
-    # chunks of at most ~4M drawn indices keep the memory small for big samples
-    chunk = max(1, int(4_000_000 // (x.size + y.size)))
-    for s in range(0, n_boot, chunk):
-        k = min(chunk, n_boot - s)
-        ma = x[rng.integers(0, x.size, size=(k, x.size))].mean(axis=1)
-        mb = y[rng.integers(0, y.size, size=(k, y.size))].mean(axis=1)
-        reps[s:s + k] = ma - mb
-    lo, hi = np.percentile(reps, [50.0 * (1.0 - level), 50.0 * (1.0 + level)])
-    return (diff, float(lo), float(hi))
+    ma, mb = _bootstrap_means(x, y, n_boot, seed)
+    return (float(x.mean() - y.mean()),) + _percentiles(ma - mb, level)
+
+
+def scaling_exponent_ci(a, b, n_a: float, n_b: float, n_boot: int = 10000, level: float = 0.95,
+                        seed=BOOTSTRAP_SEED):
+    """The exponent k of ``mean ~ n**k`` between two sizes: ``log(mean(a) /
+    mean(b)) / log(n_a / n_b)``, with a percentile bootstrap CI drawn as in
+    bootstrap_diff_ci (NaN ignored). 1: the mean grows in proportion to n;
+    0: it does not change; below 0: it falls.
+
+    Returns ``(k, lo, hi)``; all nan if a sample is empty, n_a equals n_b,
+    or a mean is not positive; the interval nan if a sample holds one value
+    (its resamples would not vary) or a replicate's mean is not positive.
+    """
+    x, y = _clean(a), _clean(b)
+    if x.size == 0 or y.size == 0 or n_a <= 0 or n_b <= 0 or n_a == n_b or x.mean() <= 0 or y.mean() <= 0:
+        return (math.nan, math.nan, math.nan)
+    span = math.log(n_a / n_b)
+    k = float(math.log(x.mean() / y.mean()) / span)
+    if x.size < 2 or y.size < 2:
+        return (k, math.nan, math.nan)
+    ma, mb = _bootstrap_means(x, y, n_boot, seed)
+    if (ma <= 0).any() or (mb <= 0).any():
+        return (k, math.nan, math.nan)
+    return (k,) + _percentiles(np.log(ma / mb) / span, level)
 
 
 def _pair_counts(a: np.ndarray, b: np.ndarray):

@@ -413,6 +413,98 @@ class RadioStudy(unittest.TestCase):
         self.assertIn("| - | range-3m, loss=0.5 | range-3m, max_partners=2 |", md)
 
 
+class SwarmSizeStudy(unittest.TestCase):
+    """A robots axis: rate40's scaling exponent and the crowding per group, in the sizes' numeric order."""
+
+    @classmethod
+    def setUpClass(cls):
+        text = 'seed = 5\ntrials = 12\n[axes]\nmap = ["caves", "rooms"]\nrobots = [100, 10, 1000]\n'
+        configs = []
+        for m in ("caves", "rooms"):
+            for n, level in ((100, 0.5), (10, 0.2), (1000, 0.8 if m == "caves" else 0.4)):
+                done = np.ones(12, bool)
+                if n == 1000:
+                    done[[1, 5]] = False
+                configs.append(dict(label=f"{m}/{n}/vf-frontier/none", map_label=m, done=done, level=level,
+                                    axis={"map": f"'{m}'", "robots": str(n)}))
+        cls.tmp = tempfile.TemporaryDirectory()
+        h5 = os.path.join(cls.tmp.name, "size.h5")
+        cls.data = write_study(h5, text, ["map", "robots"], configs, 12, seconds=41)
+        cls.out = os.path.join(cls.tmp.name, "out")
+        p = run_report(h5, cls.out)
+        assert p.returncode == 0, p.stderr
+        with open(os.path.join(cls.out, "report.json")) as fh:
+            cls.rep = json.load(fh)
+        with open(os.path.join(cls.out, "report.md")) as fh:
+            cls.md = fh.read()
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def done(self, cid, key):
+        d = self.data[cid]
+        return d[key][d["done"]]
+
+    def test_groups_in_numeric_order(self):
+        groups = self.rep["swarm_size"]
+        self.assertEqual([g["fixed"] for g in groups], ["caves", "rooms"])
+        for g, first in zip(groups, (0, 3)):
+            self.assertEqual([r["robots"] for r in g["rows"]], [10, 100, 1000])
+            self.assertEqual([r["config"] for r in g["rows"]], [first + 1, first, first + 2])
+            self.assertIsNone(g["rows"][0]["exponent"])
+            self.assertEqual([r["exponent"]["from_robots"] for r in g["rows"][1:]], [10, 100])
+
+    def test_numbers_from_the_done_trials(self):
+        sizes = {0: 100, 1: 10, 2: 1000, 3: 100, 4: 10, 5: 1000}
+        for g in self.rep["swarm_size"]:
+            prev = None
+            for r in g["rows"]:
+                cid, n = r["config"], r["robots"]
+                r40 = self.done(cid, "rate40")
+                self.assertEqual(r["n_done"], r40.size)
+                self.assertAlmostEqual(r["rate40"]["mean"], r40.mean(), places=12)
+                self.assertAlmostEqual(r["rate40_per_robot"], r40.mean() / n, places=14)
+                self.assertEqual(sizes[cid], n)
+                if prev is not None:
+                    want = math.log(r40.mean() / self.done(prev, "rate40").mean()) / math.log(n / sizes[prev])
+                    e = r["exponent"]
+                    self.assertAlmostEqual(e["value"], want, places=12)
+                    self.assertLess(e["lo"], e["value"])
+                    self.assertGreater(e["hi"], e["value"])
+                prev = cid
+        # caves rises faster from 100 to 1000 robots than rooms (0.8 against 0.4 of coverage)
+        caves, rooms = self.rep["swarm_size"]
+        self.assertGreater(caves["rows"][2]["exponent"]["value"], rooms["rows"][2]["exponent"]["value"])
+
+    def test_crowding_per_robot_second(self):
+        import h5py as h
+        with h.File(os.path.join(self.tmp.name, "size.h5"), "r") as f:
+            for g in self.rep["swarm_size"]:
+                for r in g["rows"]:
+                    grp = f[f"configs/{r['config']:03d}"]
+                    done = grp["done"][:].astype(bool)
+                    per = grp["collisions"][:][done] / (r["robots"] * grp["stop_time_s"][:][done])
+                    self.assertAlmostEqual(r["collisions_per_robot_s"]["mean"], per.mean(), places=12)
+                    lo, hi = r["collisions_per_robot_s"]["lo"], r["collisions_per_robot_s"]["hi"]
+                    self.assertTrue(lo < per.mean() < hi)
+
+    def test_markdown_and_figure(self):
+        self.assertIn("## Swarm size", self.md)
+        e = self.rep["swarm_size"][0]["rows"][1]["exponent"]
+        self.assertIn(f"{e['value']:.2f} [{e['lo']:.2f}, {e['hi']:.2f}] (from 10)", self.md)
+        fig = [f for f in self.rep["figures"] if f["kind"] == "swarm_size"]
+        self.assertEqual(len(fig), 1)
+        with open(os.path.join(self.out, fig[0]["png"]), "rb") as fh:
+            self.assertEqual(fh.read(8), b"\x89PNG\r\n\x1a\n")
+        self.assertIn(fig[0]["png"], self.md)
+
+    def test_no_section_without_a_robots_axis(self):
+        rep, md = report_of(self, SHARING_TOML, ["map", "sharing"], sharing_configs(), 10, 41)
+        self.assertEqual(rep["swarm_size"], [])
+        self.assertNotIn("Swarm size", md)
+
+
 class BadInput(unittest.TestCase):
     def test_not_a_study(self):
         with tempfile.TemporaryDirectory() as tmp:

@@ -227,6 +227,45 @@ class Bootstrap(unittest.TestCase):
         self.assertEqual(S.bootstrap_diff_ci([3, 3, 3], [1, 1], n_boot=100), (2.0, 2.0, 2.0))
 
 
+class ScalingExponent(unittest.TestCase):
+    small = 1.0 + 0.1 * np.linspace(-1, 1, 40)   # mean 1 at size 10
+
+    def test_exponent_of_the_means(self):
+        # a mean 4 times larger at 100 times the size: k = log 4 / log 100
+        k, lo, hi = S.scaling_exponent_ci(4 * self.small, self.small, 1000, 10, n_boot=2000, seed=3)
+        self.assertAlmostEqual(k, math.log(4) / math.log(100))
+        self.assertTrue(lo < k < hi)
+        # proportional growth is 1, no growth 0, a fall below 0
+        self.assertAlmostEqual(S.scaling_exponent_ci(10 * self.small, self.small, 100, 10, n_boot=10)[0], 1.0)
+        self.assertAlmostEqual(S.scaling_exponent_ci(self.small, self.small, 100, 10, n_boot=10)[0], 0.0)
+        self.assertLess(S.scaling_exponent_ci(0.5 * self.small, self.small, 100, 10, n_boot=10)[0], 0.0)
+
+    def test_interval_from_the_same_draws_as_the_difference(self):
+        # one generator and one order of draws: the replicates' means agree
+        a, b = 3 + np.sin(np.arange(25.0)), 2 + np.cos(np.arange(31.0))
+        k, lo, hi = S.scaling_exponent_ci(a, b, 20, 10, n_boot=4000, seed=[5, 1])
+        ma, mb = S._bootstrap_means(a, b, 4000, [5, 1])
+        q = [50.0 * (1 - 0.95), 50.0 * (1 + 0.95)]
+        want = np.percentile(np.log(ma / mb) / math.log(2), q)
+        self.assertEqual((lo, hi), (float(want[0]), float(want[1])))
+        d = S.bootstrap_diff_ci(a, b, n_boot=4000, seed=[5, 1])
+        self.assertEqual(d[1:], tuple(float(v) for v in np.percentile(ma - mb, q)))
+
+    def test_not_estimable(self):
+        nan3 = lambda r: all(math.isnan(v) for v in r)  # noqa: E731
+        self.assertTrue(nan3(S.scaling_exponent_ci([], [1.0], 10, 1)))
+        self.assertTrue(nan3(S.scaling_exponent_ci([1.0], [1.0], 10, 10)))
+        self.assertTrue(nan3(S.scaling_exponent_ci([-1.0, 0.5], [1.0], 10, 1)))
+        # one trial: a value, no interval
+        k, lo, hi = S.scaling_exponent_ci([2.0], [1.0, 1.0], 10, 1)
+        self.assertAlmostEqual(k, math.log(2) / math.log(10))
+        self.assertTrue(math.isnan(lo) and math.isnan(hi))
+        # a positive mean whose replicates can fall to zero or below: no interval
+        k, lo, hi = S.scaling_exponent_ci([-1.0, 3.0], [1.0, 2.0], 10, 1, n_boot=200)
+        self.assertAlmostEqual(k, math.log(1.0 / 1.5) / math.log(10))
+        self.assertTrue(math.isnan(lo) and math.isnan(hi))
+
+
 class RequiredN(unittest.TestCase):
     def test_smaller_effects_need_more(self):
         b = np.linspace(0, 1, 40)
