@@ -458,7 +458,8 @@ def size_scaling(st: Study, n_boot: int = N_BOOT) -> list:
                                                   level=LEVEL, seed=seed)
                 row["exponent"] = dict(value=k, lo=lo, hi=hi, from_robots=robots_of(prev), bootstrap_seed=seed)
             rows.append(row)
-            prev = c
+            if r.n > 0:  # (the next size is compared with the last one that has trials)
+                prev = c
         out.append(dict(fixed=fixed, rows=rows))
     return out
 
@@ -610,8 +611,10 @@ def size_figure(scaling: list, outdir: str) -> dict:
         rows = [r for r in g["rows"] if r["n_done"] > 0]
         n = np.array([r["robots"] for r in rows], float)
         style = dict(color=_colour(k), marker=MARKERS[k % len(MARKERS)], linestyle=DASHES[k % len(DASHES)],
-                     capsize=2.5, label=g["fixed"])
+                     capsize=2.5, label="every configuration" if g["fixed"] == "-" else g["fixed"])
         for axis, key in ((ax, "rate40"), (bx, "collisions_per_robot_s")):
+            if not any(math.isfinite(r[key]["mean"]) for r in rows):
+                continue  # (no collisions kept in the file)
             m = np.array([r[key]["mean"] for r in rows], float)
             lo = np.array([r[key]["lo"] for r in rows], float)
             hi = np.array([r[key]["hi"] for r in rows], float)
@@ -619,7 +622,8 @@ def size_figure(scaling: list, outdir: str) -> dict:
             axis.errorbar(n, m, yerr=err, **style)
         if k == 0 and len(rows) >= 2 and rows[0]["rate40"]["mean"] > 0:
             ref = rows[0]["rate40"]["mean"] * n / n[0]
-            ax.plot(n, ref, color="0.55", linestyle=(0, (1, 2)), linewidth=1.2, label="in proportion to robots")
+            ax.plot(n, ref, color="0.55", linestyle=(0, (1, 2)), linewidth=1.2,
+                    label="in proportion to robots" + (f" (from {g['fixed']})" if len(scaling) > 1 else ""))
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("robots")
@@ -963,9 +967,10 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT,
             "a robot; the **scaling exponent** k of rate40 ~ robots^k from the next smaller size, "
             "log(ratio of the means) / log(ratio of the sizes), with its percentile-bootstrap interval "
             f"({n_boot} resamples, fixed seed): 1 when the robots added explore as fast as those before, 0 when "
-            "they add nothing, below 0 when they slow the swarm; and the **collisions per robot-second** "
-            "(moves that stalled on a wall or a robot, counted per robot and physics tick, over the robots and "
-            "the trial's simulated time), a measure of crowding.")
+            "they add nothing, below 0 when they slow the swarm; and the **collisions per robot-second**: "
+            "moves that stalled on a wall or a robot, counted per robot and physics tick (20 a second: 20 is a "
+            "robot stalled on every tick), over the robots and the trial's simulated time, with a Student's t "
+            "interval. They grow with crowding, and walls add to them on maps with narrow spaces.")
         for g in scaling:
             d.p(f"**{g['fixed']}**")
             rows = []
@@ -981,7 +986,8 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT,
         f = size_figure(scaling, outdir)
         figures.append(dict(kind="swarm_size", png=f["png"], svg=f["svg"]))
         d.fig(f, "rate40 (pp/s, log scale) and collisions per robot-second against robots (log scale), "
-                 "mean and 95% CI, one line per group; the dotted line grows in proportion to robots")
+                 "mean and 95% CI, one line per group; the dotted line grows in proportion to robots from the "
+                 "first group's smallest size")
 
     d.h(2, "Comparisons", anchor="comparisons")
     d.p("For each swept axis, every pair of configurations that differ only on that axis, all other axes "

@@ -499,6 +499,23 @@ class SwarmSizeStudy(unittest.TestCase):
             self.assertEqual(fh.read(8), b"\x89PNG\r\n\x1a\n")
         self.assertIn(fig[0]["png"], self.md)
 
+    def test_a_size_without_trials_is_passed_over(self):
+        # 10, 30 (no trial done), 100 robots, one trial at 100: 100 is compared with 10, without an interval
+        text = 'seed = 5\ntrials = 6\n[axes]\nrobots = [10, 30, 100]\n'
+        configs = []
+        for n, done in ((10, np.ones(6, bool)), (30, np.zeros(6, bool)), (100, np.eye(6, dtype=bool)[2])):
+            configs.append(dict(label=f"caves/{n}/vf-frontier/none", map_label="caves", done=done, level=0.5,
+                                axis={"robots": str(n)}))
+        rep, md = report_of(self, text, ["robots"], configs, 6, 41)
+        rows = rep["swarm_size"][0]["rows"]
+        self.assertEqual([r["n_done"] for r in rows], [6, 0, 1])
+        self.assertIsNone(rows[1]["exponent"]["value"])
+        e = rows[2]["exponent"]
+        self.assertEqual(e["from_robots"], 10)
+        self.assertIsNotNone(e["value"])
+        self.assertIsNone(e["lo"])
+        self.assertIn("| 30 | 0 | - | - | - (from 10) | - |", md)
+
     def test_no_section_without_a_robots_axis(self):
         rep, md = report_of(self, SHARING_TOML, ["map", "sharing"], sharing_configs(), 10, 41)
         self.assertEqual(rep["swarm_size"], [])

@@ -251,6 +251,17 @@ class ScalingExponent(unittest.TestCase):
         d = S.bootstrap_diff_ci(a, b, n_boot=4000, seed=[5, 1])
         self.assertEqual(d[1:], tuple(float(v) for v in np.percentile(ma - mb, q)))
 
+    def test_difference_draws_as_before_the_shared_helper(self):
+        # values of bootstrap_diff_ci from before it shared its draws with
+        # scaling_exponent_ci (eb6a595^): one chunk, and many chunks
+        r = np.random.default_rng(1)
+        a, b = r.normal(1, 1, 37), r.normal(0, 2, 23)
+        self.assertEqual(S.bootstrap_diff_ci(a, b, n_boot=5000, seed=[3, 1, 2]),
+                         (1.4240627219376871, 0.7631380761756806, 2.092228117510755))
+        big = r.normal(0, 1, 300000)
+        self.assertEqual(S.bootstrap_diff_ci(big, b, n_boot=50, seed=5),
+                         (0.3809467428877781, -0.10560012632072603, 0.817558818261162))
+
     def test_not_estimable(self):
         nan3 = lambda r: all(math.isnan(v) for v in r)  # noqa: E731
         self.assertTrue(nan3(S.scaling_exponent_ci([], [1.0], 10, 1)))
