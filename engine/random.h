@@ -21,6 +21,7 @@ enum class Purpose : std::uint64_t {
   actuation_noise = 5,
   map_generator = 6,
   message_loss = 7,
+  start_scatter = 8,
 };
 
 class RandomStream {

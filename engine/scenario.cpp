@@ -87,10 +87,20 @@ const std::vector<KeyDef>& key_table() {
       {"sharing.loss", &Spec::sharing_loss, 0, 1, false,
        "range mode's radio: probability that a message is lost (each sender, receiver and "
        "control step drawn independently)"},
-      {"start.x_m", &Spec::start_x_m, 0, kBig, false, "x of the first start position"},
-      {"start.y_m", &Spec::start_y_m, 0, kBig, false, "y of the first start position"},
+      {"start.mode", &Spec::start_mode, 0, 0, false,
+       "lattice (a square lattice that grows in rings from the corner start.x_m, start.y_m) or "
+       "scatter (uniform random points in the area start.width_m x start.height_m from that corner, "
+       "drawn from map_seed)",
+       {"lattice", "scatter"}},
+      {"start.x_m", &Spec::start_x_m, 0, kBig, false, "x of the first start position (scatter: of the area's corner)"},
+      {"start.y_m", &Spec::start_y_m, 0, kBig, false, "y of the first start position (scatter: of the area's corner)"},
       {"start.spacing_m", &Spec::start_spacing_m, 0, kBig, true,
-       "spacing of the start lattice that grows from the corner"},
+       "spacing of the start lattice that grows from the corner (scatter: the least distance between "
+       "start positions)"},
+      {"start.width_m", &Spec::start_width_m, 0, kBig, false,
+       "scatter: width of the start area (0 = to the world's right edge)"},
+      {"start.height_m", &Spec::start_height_m, 0, kBig, false,
+       "scatter: height of the start area (0 = to the world's top edge)"},
       {"start.heading_deg", &Spec::start_heading_deg, -360, 360, false, "start heading"},
       {"start.jitter_m", &Spec::start_jitter_m, 0, kBig, false,
        "uniform start position jitter (+-, each axis)"},
@@ -271,6 +281,12 @@ void validate_scenario(const Spec& s) {
   }
   if (s.start_y_m >= s.world_height_m) {
     fail(s.where("start.y_m"), "start.y_m", "start position lies outside the world");
+  }
+  if (s.start_x_m + s.start_width_m > s.world_width_m) {
+    fail(s.where("start.width_m"), "start.width_m", "the start area reaches past the world's right edge");
+  }
+  if (s.start_y_m + s.start_height_m > s.world_height_m) {
+    fail(s.where("start.height_m"), "start.height_m", "the start area reaches past the world's top edge");
   }
   if (s.start_spacing_m < 2 * (s.robot_radius_m + s.start_jitter_m)) {
     fail(s.where("start.spacing_m"), "start.spacing_m",

@@ -57,9 +57,12 @@ struct Spec {
   std::int64_t sharing_max_partners = 0;  // 0: every robot in range
   double sharing_loss = 0.0;
   // start
-  double start_x_m = 0.3;          ///< corner of the start lattice
+  std::string start_mode = "lattice";  ///< lattice or scatter (world.h: start_positions)
+  double start_x_m = 0.3;          ///< corner of the start lattice, or of the scatter's area
   double start_y_m = 0.3;
-  double start_spacing_m = 0.3;
+  double start_spacing_m = 0.3;    ///< the lattice's pitch, or the scatter's least distance
+  double start_width_m = 0.0;      ///< the scatter's area (0: to the world's far edge)
+  double start_height_m = 0.0;
   double start_heading_deg = 45.0;
   double start_jitter_m = 0.02;
   double start_jitter_deg = 5.0;

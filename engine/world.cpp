@@ -9,6 +9,7 @@
 #include "engine/error.h"
 #include "engine/parallel.h"
 #include "engine/png_io.h"
+#include "engine/random.h"
 #include "scenarios/generators/map_generators.h"
 
 namespace swarmex {
@@ -50,6 +51,57 @@ OccupancyGrid load_map(const Spec& spec) {
   }
 }
 
+namespace {
+
+// start.mode = scatter (start_positions)
+std::vector<Pose> scatter_positions(const Spec& spec, const OccupancyGrid& grid, std::int64_t count,
+                                    double clear, double heading) {
+  const double x0 = spec.start_x_m, y0 = spec.start_y_m;
+  const double w = spec.start_width_m > 0 ? spec.start_width_m : spec.world_width_m - x0;
+  const double h = spec.start_height_m > 0 ? spec.start_height_m : spec.world_height_m - y0;
+  const double s = spec.start_spacing_m;
+  // the points placed, by buckets at least s wide (so a point's rivals lie
+  // in its bucket and the eight around it), no more buckets than points
+  const double cell = std::max(s, std::sqrt(w * h / static_cast<double>(std::max<std::int64_t>(count, 1))));
+  const int nx = std::max(1, static_cast<int>(std::ceil(w / cell)));
+  const int ny = std::max(1, static_cast<int>(std::ceil(h / cell)));
+  std::vector<int> head(static_cast<std::size_t>(nx) * ny, -1), next;
+  const auto bucket = [&](double v, double v0, int n) {
+    return std::clamp(static_cast<int>((v - v0) / cell), 0, n - 1);
+  };
+  std::vector<Pose> out;
+  const RandomStream rs(spec.map_seed, 0, Purpose::start_scatter);
+  for (std::int64_t i = 0; i < count; ++i) {
+    bool placed = false;
+    for (int t = 0; t < kScatterTries && !placed; ++t) {
+      const auto u = rs.words(static_cast<std::uint64_t>(i), static_cast<std::uint64_t>(t));
+      const double x = x0 + w * RandomStream::to_unit(u[0]);
+      const double y = y0 + h * RandomStream::to_unit(u[1]);
+      if (grid.disc_hits_wall(x, y, clear)) continue;
+      const int bx = bucket(x, x0, nx), by = bucket(y, y0, ny);
+      bool free = true;
+      for (int yy = std::max(0, by - 1); yy <= std::min(ny - 1, by + 1) && free; ++yy) {
+        for (int xx = std::max(0, bx - 1); xx <= std::min(nx - 1, bx + 1) && free; ++xx) {
+          for (int k = head[static_cast<std::size_t>(yy) * nx + xx]; k >= 0 && free; k = next[k]) {
+            const double dx = out[k].x - x, dy = out[k].y - y;
+            free = dx * dx + dy * dy >= s * s;
+          }
+        }
+      }
+      if (!free) continue;
+      int& first = head[static_cast<std::size_t>(by) * nx + bx];
+      next.push_back(first);
+      first = static_cast<int>(out.size());
+      out.push_back({x, y, heading});
+      placed = true;
+    }
+    if (!placed) break;
+  }
+  return out;
+}
+
+}  // namespace
+
 std::vector<Pose> start_positions(const Spec& spec, const OccupancyGrid& grid,
                                   std::int64_t count) {
   std::vector<Pose> out;
@@ -57,6 +109,7 @@ std::vector<Pose> start_positions(const Spec& spec, const OccupancyGrid& grid,
   // clearance for the body and the worst-case jitter
   const double clear = spec.robot_radius_m + spec.start_jitter_m * std::numbers::sqrt2;
   const double heading = spec.start_heading_deg * std::numbers::pi / 180.0;
+  if (spec.start_mode == "scatter") return scatter_positions(spec, grid, count, clear, heading);
   const int max_a = static_cast<int>((spec.world_width_m - spec.start_x_m) / s);
   const int max_b = static_cast<int>((spec.world_height_m - spec.start_y_m) / s);
   auto try_point = [&](int a, int b) {
@@ -115,10 +168,17 @@ World prepare_world(const Spec& spec, OccupancyGrid grid, std::string map_label)
   if (static_cast<std::int64_t>(w.start.size()) < spec.robots) {
     const SourceLocation at = spec.where("robots");
     throw InputError(at.file, at.line, "robots",
-                     "the start area holds only " + std::to_string(w.start.size()) +
-                         " robots clear of walls, not " + std::to_string(spec.robots) +
-                         ": use fewer robots, a smaller start.spacing_m, or move start.x_m / "
-                         "start.y_m into open space");
+                     spec.start_mode == "scatter"
+                         ? "the start area holds only " + std::to_string(w.start.size()) +
+                               " robots clear of walls and start.spacing_m apart (robot " +
+                               std::to_string(w.start.size()) + " found no place in " +
+                               std::to_string(kScatterTries) + " tries), not " + std::to_string(spec.robots) +
+                               ": use fewer robots, a smaller start.spacing_m, or a larger start area "
+                               "(start.width_m, start.height_m)"
+                         : "the start area holds only " + std::to_string(w.start.size()) +
+                               " robots clear of walls, not " + std::to_string(spec.robots) +
+                               ": use fewer robots, a smaller start.spacing_m, or move start.x_m / "
+                               "start.y_m into open space");
   }
   std::vector<std::int32_t> seeds;
   const GridGeometry& g = w.grid.geometry();

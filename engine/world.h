@@ -34,11 +34,18 @@ struct World {
 /// Throws InputError (naming the `map` key) when a PNG is missing or corrupt.
 [[nodiscard]] OccupancyGrid load_map(const Spec& spec);
 
-/// The start lattice: points spaced start.spacing_m growing from the corner
-/// (start.x_m, start.y_m) in square rings, skipping points too close to a
-/// wall. The first n points for any n are the start of the same list.
+/// The nominal start poses, clear of walls by the body and the largest
+/// jitter. start.mode lattice: points spaced start.spacing_m growing from the
+/// corner (start.x_m, start.y_m) in square rings, skipping points too close
+/// to a wall. scatter: uniform random points in the start area, each at least
+/// start.spacing_m from those before, drawn from map_seed (robot i's tries
+/// from its own counters, so no other setting moves them); a robot that
+/// finds no place in kScatterTries tries ends the list. Either way the first
+/// n points for any n are the start of the same list, and fewer than `count`
+/// come back when the area holds fewer.
 [[nodiscard]] std::vector<Pose> start_positions(const Spec& spec, const OccupancyGrid& grid,
                                                 std::int64_t count);
+inline constexpr int kScatterTries = 10000;
 
 /// Cells free in the ground truth, per 32 x 32-cell map tile (tile index
 /// ty * tiles_across(width) + tx), for LocalMap::track_complete.

@@ -145,6 +145,11 @@ TEST_CASE("bad input: exit 2, file, line and key named, nothing written", "[e2e]
       {"missing map", "map = \"nowhere.png\"\n", "", {"bad.toml:1", "'map'", "nowhere.png"}},
       {"corrupt map", "map = \"corrupt.png\"\n", "", {"bad.toml:1", "'map'", "cannot read map"}},
       {"swarm that does not fit", "robots = 5000\n", "", {"bad.toml:1", "'robots'", "start area holds only"}},
+      {"scattered swarm that does not fit", "robots = 300\n[start]\nmode = \"scatter\"\nwidth_m = 2\nheight_m = 2\n", "",
+       {"bad.toml:1", "'robots'", "start area holds only", "found no place"}},
+      {"start area past the edge", "[start]\nmode = \"scatter\"\nwidth_m = 12\n", "",
+       {"bad.toml:3", "start.width_m", "right edge"}},
+      {"unknown start mode", "[start]\nmode = \"random\"\n", "", {"bad.toml:2", "start.mode", "scatter"}},
       {"bad override", "", " --set robots", {"--set robots", "key=value"}},
       {"impossible override", "", " --set sharing.range_m=0", {"sharing.range_m", "out of range"}},
   };

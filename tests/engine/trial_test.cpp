@@ -168,6 +168,59 @@ TEST_CASE("the 1, 2, 5 and 10 robot starts are prefixes of one list", "[trial][s
   }
 }
 
+TEST_CASE("a scattered start: random points in the start area, clear of walls and each other, "
+          "prefixes of one list drawn from map_seed", "[trial][start]") {
+  const std::vector<std::string> area = {"map=rooms", "world_size_m=20", "start.mode=scatter", "start.x_m=2",
+                                         "start.y_m=3", "start.width_m=12", "start.height_m=8",
+                                         "start.spacing_m=0.5"};
+  const auto with = [&](std::vector<std::string> more) {
+    more.insert(more.begin(), area.begin(), area.end());
+    return world_of(more);
+  };
+  const World w = with({"robots=200"});
+  REQUIRE(w.start.size() == 200);
+  const double clear = w.spec.robot_radius_m + w.spec.start_jitter_m * std::numbers::sqrt2;
+  double min_x = 1e9, max_x = 0, min_y = 1e9, max_y = 0;
+  for (std::size_t i = 0; i < w.start.size(); ++i) {
+    const Pose& p = w.start[i];
+    CHECK_FALSE(w.grid.disc_hits_wall(p.x, p.y, clear));
+    CHECK(p.theta == Approx(w.spec.start_heading_deg * std::numbers::pi / 180.0));
+    for (std::size_t j = 0; j < i; ++j) CHECK(std::hypot(p.x - w.start[j].x, p.y - w.start[j].y) >= 0.5);
+    min_x = std::min(min_x, p.x);
+    max_x = std::max(max_x, p.x);
+    min_y = std::min(min_y, p.y);
+    max_y = std::max(max_y, p.y);
+  }
+  // inside the area, and spread over it (not clustered in its corner)
+  CHECK(min_x >= 2.0);
+  CHECK(max_x <= 14.0);
+  CHECK(min_y >= 3.0);
+  CHECK(max_y <= 11.0);
+  CHECK(max_x - min_x > 10.0);
+  CHECK(max_y - min_y > 6.0);
+  // fewer robots: a prefix; another map seed: other points (and another map)
+  const World fifty = with({"robots=50"});
+  REQUIRE(fifty.start.size() == 50);
+  for (int i = 0; i < 50; ++i) {
+    CHECK(fifty.start[i].x == w.start[i].x);
+    CHECK(fifty.start[i].y == w.start[i].y);
+  }
+  CHECK(with({"robots=50", "seed=9"}).start[7].x == fifty.start[7].x);  // the trial seed does not move them
+  CHECK(with({"robots=50", "map_seed=2"}).start[0].x != fifty.start[0].x);
+  // the whole world by default, from the corner
+  const World whole = world_of({"map=square", "world_size_m=10", "robots=100", "start.mode=scatter"});
+  double far = 0;
+  for (const Pose& p : whole.start) far = std::max(far, std::min(p.x, p.y));
+  CHECK(far > 5.0);
+  // an area too small for the swarm
+  CHECK_THROWS_AS(with({"robots=2000"}), InputError);
+  // a trial from a scattered start runs, and differs from one from the lattice
+  const TrialResult scattered = run_trial(
+      world_of({"robots=10", "start.mode=scatter", "time_limit_s=5", "stop.when_explored=false"}), 1);
+  const TrialResult lattice = run_trial(world_of({"robots=10", "time_limit_s=5", "stop.when_explored=false"}), 1);
+  CHECK(scattered.summary.digest != lattice.summary.digest);
+}
+
 TEST_CASE("rate40 holds the final coverage when a trial stops before 40 s", "[trial][metrics]") {
   std::vector<double> c;
   for (int k = 0; k <= 200; ++k) c.push_back(0.001 * k);  // 2 pp/s for 10 s, then it stops
