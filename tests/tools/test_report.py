@@ -122,6 +122,31 @@ def report_of(test, study_text, axes, configs, trials, seconds):
             return rep, fh.read()
 
 
+class ReportedStudy(unittest.TestCase):
+    """A study file written and reported on once for the class's tests (no tests of its own)."""
+
+    @classmethod
+    def report(cls, name, study_text, axes, configs, trials, seconds=61, extra=()):
+        cls.tmp = tempfile.TemporaryDirectory()
+        cls.h5 = os.path.join(cls.tmp.name, name)
+        cls.data = write_study(cls.h5, study_text, axes, configs, trials, seconds=seconds)
+        cls.out = os.path.join(cls.tmp.name, "out")
+        cls.proc = run_report(cls.h5, cls.out, *extra)
+        if cls.proc.returncode == 0:
+            with open(os.path.join(cls.out, "report.json")) as fh:
+                cls.rep = json.load(fh)
+            with open(os.path.join(cls.out, "report.md")) as fh:
+                cls.md = fh.read()
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def done(self, cid, key):
+        d = self.data[cid]
+        return d[key][d["done"]]
+
+
 CTRL_TOML = """seed = 7
 trials = 12
 
@@ -150,28 +175,13 @@ def ctrl_configs(trials=12):
     return out
 
 
-class ControllerStudy(unittest.TestCase):
+class ControllerStudy(ReportedStudy):
     """2 maps x 2 controllers, 12 trials planned, 27 done, one configuration empty."""
 
     @classmethod
     def setUpClass(cls):
-        cls.tmp = tempfile.TemporaryDirectory()
-        cls.h5 = os.path.join(cls.tmp.name, "ctrl.h5")
-        cls.data = write_study(cls.h5, CTRL_TOML, ["map", "controller"], ctrl_configs(), 12)
-        cls.out = os.path.join(cls.tmp.name, "out")
-        cls.proc = run_report(cls.h5, cls.out, "--planned-note", "resumed after a kill")
-        with open(os.path.join(cls.out, "report.json")) as fh:
-            cls.rep = json.load(fh)
-        with open(os.path.join(cls.out, "report.md")) as fh:
-            cls.md = fh.read()
-
-    @classmethod
-    def tearDownClass(cls):
-        cls.tmp.cleanup()
-
-    def done(self, cid, key):
-        d = self.data[cid]
-        return d[key][d["done"]]
+        cls.report("ctrl.h5", CTRL_TOML, ["map", "controller"], ctrl_configs(), 12,
+                   extra=("--planned-note", "resumed after a kill"))
 
     def test_exit_and_files(self):
         self.assertEqual(self.proc.returncode, 0, self.proc.stderr)
@@ -413,7 +423,7 @@ class RadioStudy(unittest.TestCase):
         self.assertIn("| - | range-3m, loss=0.5 | range-3m, max_partners=2 |", md)
 
 
-class SwarmSizeStudy(unittest.TestCase):
+class SwarmSizeStudy(ReportedStudy):
     """A robots axis: rate40's scaling exponent and the crowding per group, in the sizes' numeric order."""
 
     @classmethod
@@ -427,24 +437,8 @@ class SwarmSizeStudy(unittest.TestCase):
                     done[[1, 5]] = False
                 configs.append(dict(label=f"{m}/{n}/vf-frontier/none", map_label=m, done=done, level=level,
                                     axis={"map": f"'{m}'", "robots": str(n)}))
-        cls.tmp = tempfile.TemporaryDirectory()
-        h5 = os.path.join(cls.tmp.name, "size.h5")
-        cls.data = write_study(h5, text, ["map", "robots"], configs, 12, seconds=41)
-        cls.out = os.path.join(cls.tmp.name, "out")
-        p = run_report(h5, cls.out)
-        assert p.returncode == 0, p.stderr
-        with open(os.path.join(cls.out, "report.json")) as fh:
-            cls.rep = json.load(fh)
-        with open(os.path.join(cls.out, "report.md")) as fh:
-            cls.md = fh.read()
-
-    @classmethod
-    def tearDownClass(cls):
-        cls.tmp.cleanup()
-
-    def done(self, cid, key):
-        d = self.data[cid]
-        return d[key][d["done"]]
+        cls.report("size.h5", text, ["map", "robots"], configs, 12, seconds=41)
+        assert cls.proc.returncode == 0, cls.proc.stderr
 
     def test_groups_in_numeric_order(self):
         groups = self.rep["swarm_size"]
@@ -479,7 +473,7 @@ class SwarmSizeStudy(unittest.TestCase):
 
     def test_crowding_per_robot_second(self):
         import h5py as h
-        with h.File(os.path.join(self.tmp.name, "size.h5"), "r") as f:
+        with h.File(self.h5, "r") as f:
             for g in self.rep["swarm_size"]:
                 for r in g["rows"]:
                     grp = f[f"configs/{r['config']:03d}"]
