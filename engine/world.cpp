@@ -166,19 +166,18 @@ World prepare_world(const Spec& spec, OccupancyGrid grid, std::string map_label)
   w.grid.refresh_clearance();
   w.start = start_positions(spec, w.grid, spec.robots);
   if (static_cast<std::int64_t>(w.start.size()) < spec.robots) {
+    const bool scatter = spec.start_mode == "scatter";
+    const std::string n = std::to_string(w.start.size());
     const SourceLocation at = spec.where("robots");
     throw InputError(at.file, at.line, "robots",
-                     spec.start_mode == "scatter"
-                         ? "the start area holds only " + std::to_string(w.start.size()) +
-                               " robots clear of walls and start.spacing_m apart (robot " +
-                               std::to_string(w.start.size()) + " found no place in " +
-                               std::to_string(kScatterTries) + " tries), not " + std::to_string(spec.robots) +
-                               ": use fewer robots, a smaller start.spacing_m, or a larger start area "
-                               "(start.width_m, start.height_m)"
-                         : "the start area holds only " + std::to_string(w.start.size()) +
-                               " robots clear of walls, not " + std::to_string(spec.robots) +
-                               ": use fewer robots, a smaller start.spacing_m, or move start.x_m / "
-                               "start.y_m into open space");
+                     "the start area holds only " + n + " robots clear of walls" +
+                         (scatter ? " and start.spacing_m apart (the next found no place in " +
+                                        std::to_string(kScatterTries) + " tries)"
+                                  : "") +
+                         ", not " + std::to_string(spec.robots) +
+                         ": use fewer robots, a smaller start.spacing_m, or " +
+                         (scatter ? "a larger start area (start.width_m, start.height_m)"
+                                  : "move start.x_m / start.y_m into open space"));
   }
   std::vector<std::int32_t> seeds;
   const GridGeometry& g = w.grid.geometry();
