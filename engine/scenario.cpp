@@ -288,6 +288,11 @@ void validate_scenario(const Spec& s) {
   if (s.start_y_m + s.start_height_m > s.world_height_m) {
     fail(s.where("start.height_m"), "start.height_m", "the start area reaches past the world's top edge");
   }
+  if (s.start_mode == "scatter" && s.start_spacing_m < 2 * (s.robot_radius_m + std::sqrt(2.0) * s.start_jitter_m)) {
+    fail(s.where("start.spacing_m"), "start.spacing_m",
+         "scattered start positions can lie start.spacing_m apart in any direction, so it must be at least "
+         "2 x (robot.radius_m + 1.414 x start.jitter_m) for robots not to overlap");
+  }
   if (s.start_spacing_m < 2 * (s.robot_radius_m + s.start_jitter_m)) {
     fail(s.where("start.spacing_m"), "start.spacing_m",
          "start spacing must exceed 2 x (robot.radius_m + start.jitter_m) so robots do not overlap");

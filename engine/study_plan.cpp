@@ -3,9 +3,27 @@
 #include <cmath>
 #include <filesystem>
 
+#include "engine/error.h"
+#include "engine/scenario.h"
 #include "scenarios/generators/map_generators.h"
 
 namespace swarmex {
+
+namespace {
+
+// A resolved scenario as this build writes it: a plan saved by an earlier
+// build of the same engine version lacks the keys added since, which read
+// as their defaults (and an added key at its default changes no result).
+// Empty when the text does not parse.
+std::string as_this_build_writes(const std::string& scenario) {
+  try {
+    return to_toml(parse_scenario(scenario, "saved study", {}));
+  } catch (const InputError&) {
+    return {};
+  }
+}
+
+}  // namespace
 
 bool StudyPlan::same_study(const StudyPlan& o) const {
   if (study_text != o.study_text || engine_version != o.engine_version ||
@@ -13,8 +31,10 @@ bool StudyPlan::same_study(const StudyPlan& o) const {
     return false;
   }
   for (std::size_t c = 0; c < configs.size(); ++c) {
-    if (configs[c].label != o.configs[c].label || configs[c].scenario != o.configs[c].scenario) {
-      return false;
+    if (configs[c].label != o.configs[c].label) return false;
+    if (configs[c].scenario != o.configs[c].scenario) {
+      const std::string mine = as_this_build_writes(configs[c].scenario);
+      if (mine.empty() || mine != as_this_build_writes(o.configs[c].scenario)) return false;
     }
   }
   return true;

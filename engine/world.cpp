@@ -61,7 +61,8 @@ std::vector<Pose> scatter_positions(const Spec& spec, const OccupancyGrid& grid,
   const double h = spec.start_height_m > 0 ? spec.start_height_m : spec.world_height_m - y0;
   const double s = spec.start_spacing_m;
   // the points placed, by buckets at least s wide (so a point's rivals lie
-  // in its bucket and the eight around it), no more buckets than points
+  // in its bucket and the eight around it), about as many as the points
+  // where the area is not long and thin
   const double cell = std::max(s, std::sqrt(w * h / static_cast<double>(std::max<std::int64_t>(count, 1))));
   const int nx = std::max(1, static_cast<int>(std::ceil(w / cell)));
   const int ny = std::max(1, static_cast<int>(std::ceil(h / cell)));

@@ -90,6 +90,10 @@ TEST_CASE("impossible combinations are refused", "[scenario][bad-input]") {
   CHECK(error_of("[control]\njitter_s = 0.2\n").key() == "control.jitter_s");
   CHECK(error_of("[start]\nspacing_m = 0.1\n").key() == "start.spacing_m");
   CHECK(error_of("[start]\nx_m = 11\n").key() == "start.x_m");
+  // a scatter's points may lie spacing_m apart on a diagonal, which the jitter can close by 2.8 x its size
+  CHECK(error_of("[start]\nmode = \"scatter\"\nspacing_m = 0.17\n").key() == "start.spacing_m");
+  CHECK_NOTHROW(parse_scenario("[start]\nspacing_m = 0.17\n", "test", {}));
+  CHECK(error_of("[start]\nmode = \"scatter\"\nheight_m = 10\n").key() == "start.height_m");
   CHECK(error_of("time_limit_s = 1e7\n").key() == "time_limit_s");
   CHECK(error_of("[stop]\nsettle_window_s = 1e6\n").key() == "stop.settle_window_s");
   CHECK(error_of("[sensor]\nrange_m = 100\n").key() == "sensor.range_m");

@@ -174,6 +174,19 @@ TEST_CASE("the journal keeps each configuration's map directory, and reads journ
   StudyPlan elsewhere = plan;
   for (PlannedConfig& pc : elsewhere.configs) pc.base_dir = "/elsewhere";
   CHECK(plan.same_study(elsewhere));
+  // a plan saved by an earlier build of this engine version lacks the keys
+  // added since: at their defaults it is the same study, not otherwise
+  StudyPlan earlier = plan;
+  std::string& text = earlier.configs[0].scenario;
+  const std::size_t at = text.find("mode = \"lattice\"\n");
+  REQUIRE(at != std::string::npos);
+  text.erase(at, std::string("mode = \"lattice\"\n").size());
+  CHECK(plan.same_study(earlier));
+  CHECK(earlier.same_study(plan));
+  text.insert(at, "mode = \"scatter\"\n");
+  CHECK_FALSE(plan.same_study(earlier));
+  text = "not = [toml";
+  CHECK_FALSE(plan.same_study(earlier));
   // a journal of an earlier engine: the plan frame without the trailing
   // directories (each a 64-bit length and its bytes), checksum redone
   std::string bytes;

@@ -205,13 +205,29 @@ TEST_CASE("a scattered start: random points in the start area, clear of walls an
     CHECK(fifty.start[i].x == w.start[i].x);
     CHECK(fifty.start[i].y == w.start[i].y);
   }
-  CHECK(with({"robots=50", "seed=9"}).start[7].x == fifty.start[7].x);  // the trial seed does not move them
   CHECK(with({"robots=50", "map_seed=2"}).start[0].x != fifty.start[0].x);
   // the whole world by default, from the corner
   const World whole = world_of({"map=square", "world_size_m=10", "robots=100", "start.mode=scatter"});
-  double far = 0;
-  for (const Pose& p : whole.start) far = std::max(far, std::min(p.x, p.y));
+  double far = 0, right = 0, top = 0;
+  for (const Pose& p : whole.start) {
+    far = std::max(far, std::min(p.x, p.y));
+    right = std::max(right, p.x);
+    top = std::max(top, p.y);
+  }
   CHECK(far > 5.0);
+  CHECK(right > 9.0);
+  CHECK(top > 9.0);
+  // near the densest a random packing reaches: still spacing_m apart, all pairs
+  const World dense = world_of({"map=square", "world_size_m=10", "robots=250", "start.mode=scatter",
+                                "start.x_m=2", "start.y_m=2", "start.width_m=6", "start.height_m=6"});
+  REQUIRE(dense.start.size() == 250);
+  int close = 0;
+  for (std::size_t i = 0; i < dense.start.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      close += std::hypot(dense.start[i].x - dense.start[j].x, dense.start[i].y - dense.start[j].y) < 0.3;
+    }
+  }
+  CHECK(close == 0);
   // an area too small for the swarm
   CHECK_THROWS_AS(with({"robots=2000"}), InputError);
   // a trial from a scattered start runs, and differs from one from the lattice
