@@ -282,20 +282,20 @@ void validate_scenario(const Spec& s) {
   if (s.start_y_m >= s.world_height_m) {
     fail(s.where("start.y_m"), "start.y_m", "start position lies outside the world");
   }
-  if (s.start_x_m + s.start_width_m > s.world_width_m) {
+  const bool scatter = s.start_mode == "scatter";
+  if (scatter && s.start_x_m + s.start_width_m > s.world_width_m) {
     fail(s.where("start.width_m"), "start.width_m", "the start area reaches past the world's right edge");
   }
-  if (s.start_y_m + s.start_height_m > s.world_height_m) {
+  if (scatter && s.start_y_m + s.start_height_m > s.world_height_m) {
     fail(s.where("start.height_m"), "start.height_m", "the start area reaches past the world's top edge");
   }
-  if (s.start_mode == "scatter" && s.start_spacing_m < 2 * (s.robot_radius_m + std::sqrt(2.0) * s.start_jitter_m)) {
+  // lattice neighbours lie along an axis, where the jitter closes a gap by
+  // twice its size; scattered ones in any direction, by 2.8 times
+  if (s.start_spacing_m < 2 * (s.robot_radius_m + (scatter ? std::sqrt(2.0) : 1.0) * s.start_jitter_m)) {
     fail(s.where("start.spacing_m"), "start.spacing_m",
-         "scattered start positions can lie start.spacing_m apart in any direction, so it must be at least "
-         "2 x (robot.radius_m + 1.414 x start.jitter_m) for robots not to overlap");
-  }
-  if (s.start_spacing_m < 2 * (s.robot_radius_m + s.start_jitter_m)) {
-    fail(s.where("start.spacing_m"), "start.spacing_m",
-         "start spacing must exceed 2 x (robot.radius_m + start.jitter_m) so robots do not overlap");
+         scatter ? "scattered start positions can lie start.spacing_m apart in any direction, so it must be "
+                   "at least 2 x (robot.radius_m + 1.414 x start.jitter_m) for robots not to overlap"
+                 : "start spacing must exceed 2 x (robot.radius_m + start.jitter_m) so robots do not overlap");
   }
   // bounds that keep a trial's arrays in memory
   const double ticks_total = s.time_limit_s / s.physics_tick_s;

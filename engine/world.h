@@ -39,11 +39,10 @@ struct World {
 /// corner (start.x_m, start.y_m) in square rings, skipping points too close
 /// to a wall. scatter: uniform random points in the start area, each at least
 /// start.spacing_m from those before, drawn from map_seed (robot i's tries
-/// from its own counters, so neither the swarm size nor the trial seed
-/// moves them); a robot that
-/// finds no place in kScatterTries tries ends the list. Either way the first
-/// n points for any n are the start of the same list, and fewer than `count`
-/// come back when the area holds fewer.
+/// from its own counters, so neither the swarm size nor the trial seed moves
+/// them); a robot that finds no place in kScatterTries tries ends the list.
+/// Either way the first n points for any n are the start of the same list,
+/// and fewer than `count` come back when the area holds fewer.
 [[nodiscard]] std::vector<Pose> start_positions(const Spec& spec, const OccupancyGrid& grid,
                                                 std::int64_t count);
 inline constexpr int kScatterTries = 10000;

@@ -452,7 +452,7 @@ def size_scaling(st: Study, n_boot: int = N_BOOT) -> list:
                        rate40_per_robot=r.mean / n,
                        collisions_per_robot_s=dict(mean=crowd.mean, lo=crowd.lo, hi=crowd.hi, n=crowd.n),
                        exponent=None)
-            if prev is not None and robots_of(prev) < n:
+            if prev is not None:
                 seed = [S.BOOTSTRAP_SEED, 100, c.id, prev.id]
                 k, lo, hi = S.scaling_exponent_ci(r40, prev.data["rate40"], n, robots_of(prev), n_boot=n_boot,
                                                   level=LEVEL, seed=seed)

@@ -94,6 +94,7 @@ TEST_CASE("impossible combinations are refused", "[scenario][bad-input]") {
   CHECK(error_of("[start]\nmode = \"scatter\"\nspacing_m = 0.17\n").key() == "start.spacing_m");
   CHECK_NOTHROW(parse_scenario("[start]\nspacing_m = 0.17\n", "test", {}));
   CHECK(error_of("[start]\nmode = \"scatter\"\nheight_m = 10\n").key() == "start.height_m");
+  CHECK_NOTHROW(parse_scenario("[start]\nheight_m = 10\n", "test", {}));  // (the lattice ignores it)
   CHECK(error_of("time_limit_s = 1e7\n").key() == "time_limit_s");
   CHECK(error_of("[stop]\nsettle_window_s = 1e6\n").key() == "stop.settle_window_s");
   CHECK(error_of("[sensor]\nrange_m = 100\n").key() == "sensor.range_m");
