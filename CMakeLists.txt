@@ -40,6 +40,7 @@ add_library(swarmex_core STATIC
   engine/grid.cpp
   engine/scenario.cpp
   engine/spatial_index.cpp
+  engine/doorways.cpp
   engine/png_io.cpp
   scenarios/generators/map_generators.cpp)
 target_include_directories(swarmex_core PUBLIC ${CMAKE_SOURCE_DIR} ${RANDOM123_INCLUDE_DIR})

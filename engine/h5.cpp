@@ -102,6 +102,8 @@ void set_attr(hid_t obj, const std::string& name, const std::string& v) {
   if (H5Awrite(a.id(), type.id(), &p) < 0) throw std::runtime_error("HDF5 attribute write");
 }
 
+bool has_attr(hid_t obj, const std::string& name) { return H5Aexists(obj, name.c_str()) > 0; }
+
 double attr_double(hid_t obj, const std::string& name) { return read_scalar_attr<double>(obj, name); }
 std::int64_t attr_int(hid_t obj, const std::string& name) {
   return read_scalar_attr<std::int64_t>(obj, name);

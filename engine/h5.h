@@ -55,6 +55,7 @@ void set_attr(hid_t obj, const std::string& name, double v);
 void set_attr(hid_t obj, const std::string& name, std::int64_t v);
 void set_attr(hid_t obj, const std::string& name, std::uint64_t v);
 void set_attr(hid_t obj, const std::string& name, const std::string& v);
+[[nodiscard]] bool has_attr(hid_t obj, const std::string& name);
 [[nodiscard]] double attr_double(hid_t obj, const std::string& name);
 [[nodiscard]] std::int64_t attr_int(hid_t obj, const std::string& name);
 [[nodiscard]] std::uint64_t attr_uint(hid_t obj, const std::string& name);

@@ -100,6 +100,31 @@ void write_trial_file(const std::string& path, const World& world, std::uint64_t
     h5::write_array(g.id(), "collisions", {r.robot_collisions.size()}, r.robot_collisions.data());
   }
   {
+    // each doorway's opening and counts (empty when the map has none known)
+    Handle g = h5::create_group(root, "doorways");
+    h5::set_attr(g.id(), "radius_m", spec.doorway_radius_m);
+    const std::vector<Doorway>& doors = world.doorways.doors();
+    const hsize_t nd = doors.size();
+    std::vector<double> x0, y0, x1, y1;
+    std::vector<std::int64_t> ticks, stalls, crossings;
+    for (std::size_t d = 0; d < doors.size(); ++d) {
+      x0.push_back(doors[d].x0);
+      y0.push_back(doors[d].y0);
+      x1.push_back(doors[d].x1);
+      y1.push_back(doors[d].y1);
+      ticks.push_back(r.doorway_counts[d].ticks);
+      stalls.push_back(r.doorway_counts[d].stalls);
+      crossings.push_back(r.doorway_counts[d].crossings);
+    }
+    h5::write_array(g.id(), "x0", {nd}, x0.data());
+    h5::write_array(g.id(), "y0", {nd}, y0.data());
+    h5::write_array(g.id(), "x1", {nd}, x1.data());
+    h5::write_array(g.id(), "y1", {nd}, y1.data());
+    h5::write_array(g.id(), "ticks", {nd}, ticks.data());
+    h5::write_array(g.id(), "stalls", {nd}, stalls.data());
+    h5::write_array(g.id(), "crossings", {nd}, crossings.data());
+  }
+  {
     Handle g = h5::create_group(root, "provenance");
     h5::set_attr(g.id(), "wall_seconds", prov.wall_seconds);
     h5::set_attr(g.id(), "real_time_factor",
@@ -113,7 +138,7 @@ void write_trial_file(const std::string& path, const World& world, std::uint64_t
 
 std::string file_format(const std::string& path) {
   h5::Handle file = h5::open_file(path);
-  if (H5Aexists(file.id(), "format") <= 0) return "";
+  if (!h5::has_attr(file.id(), "format")) return "";
   return h5::attr_string(file.id(), "format");
 }
 
@@ -131,7 +156,9 @@ TrialInfo read_trial_info(const std::string& path) {
   h5::Handle g = h5::open_group(root, "summary");
   TrialSummary& s = info.summary;
   for (const SummaryReal& f : kSummaryReals) s.*f.field = h5::attr_double(g.id(), f.name);
-  for (const SummaryCount& f : kSummaryCounts) s.*f.field = h5::attr_int(g.id(), f.name);
+  for (const SummaryCount& f : kSummaryCounts) {
+    s.*f.field = h5::has_attr(g.id(), f.name) ? h5::attr_int(g.id(), f.name) : 0;  // (later counts: 0 when absent)
+  }
   info.stop_reason = h5::attr_string(g.id(), "stop_reason");
   h5::Handle p = h5::open_group(root, "provenance");
   info.wall_seconds = h5::attr_double(p.id(), "wall_seconds");

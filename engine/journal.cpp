@@ -6,6 +6,7 @@
 
 #include <cstring>
 #include <fstream>
+#include <span>
 #include <stdexcept>
 
 namespace swarmex {
@@ -117,10 +118,12 @@ std::string encode_record(const TrialRecord& r) {
   for (const SummaryReal& f : kSummaryReals) o.put(s.*f.field);
   o.put(r.wall_seconds);
   o.put<std::int32_t>(static_cast<std::int32_t>(s.stop_reason));
-  for (const SummaryCount& f : kSummaryCounts) o.put(s.*f.field);
+  const std::span<const SummaryCount> counts(kSummaryCounts);
+  for (const SummaryCount& f : counts.first(kFirstLaterCount)) o.put(s.*f.field);
   o.put(s.digest);
   o.put<std::uint64_t>(r.coverage.size());
   for (double c : r.coverage) o.put(c);
+  for (const SummaryCount& f : counts.subspan(kFirstLaterCount)) o.put(s.*f.field);
   return o.buf;
 }
 
@@ -133,12 +136,17 @@ TrialRecord decode_record(In in) {
   for (const SummaryReal& f : kSummaryReals) s.*f.field = in.get<double>();
   r.wall_seconds = in.get<double>();
   s.stop_reason = static_cast<StopReason>(in.get<std::int32_t>());
-  for (const SummaryCount& f : kSummaryCounts) s.*f.field = in.get<std::int64_t>();
+  const std::span<const SummaryCount> counts(kSummaryCounts);
+  for (const SummaryCount& f : counts.first(kFirstLaterCount)) s.*f.field = in.get<std::int64_t>();
   s.digest = in.get<std::uint64_t>();
   const auto n = in.get<std::uint64_t>();
   if (n > 100000000) throw std::runtime_error("bad record");
   r.coverage.resize(n);
   for (auto& c : r.coverage) c = in.get<double>();
+  // (absent from records of earlier builds: they read 0)
+  if (in.p != in.end) {
+    for (const SummaryCount& f : counts.subspan(kFirstLaterCount)) s.*f.field = in.get<std::int64_t>();
+  }
   return r;
 }
 

@@ -116,6 +116,9 @@ const std::vector<KeyDef>& key_table() {
        "a robot has settled when every position over this window..."},
       {"stop.settle_radius_m", &Spec::stop_settle_radius_m, 0, kBig, true,
        "...lies within this distance of where it was at the window's start"},
+      {"metrics.doorway_radius_m", &Spec::doorway_radius_m, 0, kBig, true,
+       "the doorway counts take a robot as at a doorway while its centre lies within this distance "
+       "of the opening (maps with known doorways: rooms)"},
   };
   return table;
 }

@@ -73,6 +73,8 @@ struct Spec {
   bool stop_when_settled = true;
   double stop_settle_window_s = 20.0;
   double stop_settle_radius_m = 0.5;
+  // metrics
+  double doorway_radius_m = 0.5;   ///< a robot is at a doorway within this distance of its opening
   // trial
   std::int64_t seed = 1;
 

@@ -216,7 +216,11 @@ StudyData read_study_file(const std::string& path) {
     std::vector<std::vector<double>> floats;
     std::vector<std::vector<std::int64_t>> ints;
     for (const SummaryReal& f : kSummaryReals) floats.push_back(h5::read_array<double>(g.id(), f.name));
-    for (const SummaryCount& f : kSummaryCounts) ints.push_back(h5::read_array<std::int64_t>(g.id(), f.name));
+    for (const SummaryCount& f : kSummaryCounts) {
+      // (a later count absent from an earlier build's file reads 0)
+      ints.push_back(h5::exists(g.id(), f.name) ? h5::read_array<std::int64_t>(g.id(), f.name)
+                                                : std::vector<std::int64_t>(p.trials, 0));
+    }
     const auto coverage = h5::read_array<double>(g.id(), "coverage");
     for (int t = 0; t < p.trials; ++t) {
       if (!done[t]) continue;

@@ -83,6 +83,8 @@ struct State {
   };
   std::vector<Tally> tally;
   std::vector<std::uint8_t> scratch_stalled;
+  std::vector<std::int32_t> door_at;     // (robots, with doorways) this tick's doorway, or -1
+  std::vector<std::uint8_t> door_crossed;  // (robots, with doorways) this tick's move went through it
   SpatialIndex index;
 
   [[nodiscard]] LocalMap& map_of(int i) { return maps.size() == 1 ? maps[0] : maps[i]; }
@@ -206,6 +208,11 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   s.bumps.assign(n, 0);
   s.control_steps.assign(n, 0);
   s.share.assign(n, {});
+  const DoorwayFinder& doors = world.doorways;
+  if (!doors.empty()) {
+    s.door_at.assign(n, -1);
+    s.door_crossed.assign(n, 0);
+  }
   // (only range sharing reads a map's recent changes)
   LocalMap blank(geo, sharing == SharingMode::range ? LocalMap::kChangeLogKeep : LocalMap::kNoChangeLog);
   // with an exact sensor, integrating a scan skips the tiles its map has
@@ -235,6 +242,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
 
   TrialResult result;
   result.tick_s = dt;
+  result.doorway_counts.assign(doors.doors().size(), {});
   TrialSummary& sum = result.summary;
   sum.settle_time_s = std::numeric_limits<double>::quiet_NaN();
   const std::int64_t limit = spec.limit_ticks();
@@ -527,6 +535,23 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
                            s.stalled.data(), &s.index, spec.robot_radius_m,
                            2 * spec.robot_radius_m + 2 * max_step};
     physics::resolve_stalls(moves, n, move_grain, s.scratch_stalled);
+    if (!doors.empty()) {
+      // where each robot is after the move, and whether it went through
+      for_each_index(n, move_grain, [&](int i) {
+        const double x = s.stalled[i] ? s.x[i] : s.px[i];
+        const double y = s.stalled[i] ? s.y[i] : s.py[i];
+        const int d = doors.at(x, y);
+        s.door_at[i] = d;
+        s.door_crossed[i] = d >= 0 && doors.crossed(d, s.x[i], s.y[i], x, y) ? 1 : 0;
+      });
+      for (int i = 0; i < n; ++i) {
+        if (s.door_at[i] < 0) continue;
+        DoorwayCount& c = result.doorway_counts[s.door_at[i]];
+        ++c.ticks;
+        c.stalls += s.stalled[i];
+        c.crossings += s.door_crossed[i];
+      }
+    }
     for (int i = 0; i < n; ++i) {
       if (s.stalled[i]) {
         ++s.collisions[i];
@@ -563,6 +588,13 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
     sum.control_steps += s.control_steps[i];
     sum.messages += s.share[i].messages;
     sum.bytes += s.share[i].bytes;
+  }
+  // (the doorway counts are observations of the poses, not state: not in the digest)
+  sum.doorways = static_cast<std::int64_t>(doors.doors().size());
+  for (const DoorwayCount& c : result.doorway_counts) {
+    sum.door_ticks += c.ticks;
+    sum.door_stalls += c.stalls;
+    sum.door_crossings += c.crossings;
   }
   const std::int64_t totals[] = {sum.messages, sum.bytes};
   XXH3_64bits_update(h, totals, sizeof totals);

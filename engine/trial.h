@@ -53,6 +53,10 @@ struct TrialSummary {
   std::int64_t control_steps = 0;  ///< robot control steps taken
   std::int64_t messages = 0;
   std::int64_t bytes = 0;
+  std::int64_t doorways = 0;        ///< the map's doorways (0: none known)
+  std::int64_t door_ticks = 0;      ///< robot-ticks at a doorway (DoorwayCount, summed)
+  std::int64_t door_stalls = 0;     ///< of those, ticks stalled
+  std::int64_t door_crossings = 0;  ///< passages through a doorway
   std::uint64_t digest = 0;
 };
 
@@ -74,7 +78,14 @@ inline constexpr SummaryReal kSummaryReals[] = {
 inline constexpr SummaryCount kSummaryCounts[] = {
     {"collisions", &TrialSummary::collisions},       {"bumps", &TrialSummary::bumps},
     {"control_steps", &TrialSummary::control_steps}, {"messages", &TrialSummary::messages},
-    {"bytes", &TrialSummary::bytes}};
+    {"bytes", &TrialSummary::bytes},
+    // added after the first files of format 1: the journal writes these after
+    // a record's coverage and reads them where a record has them, and a trial
+    // or study file without them reads 0
+    {"doorways", &TrialSummary::doorways},           {"door_ticks", &TrialSummary::door_ticks},
+    {"door_stalls", &TrialSummary::door_stalls},     {"door_crossings", &TrialSummary::door_crossings}};
+/// kSummaryCounts[k] for k at or past this came later (see above).
+inline constexpr std::size_t kFirstLaterCount = 5;
 
 struct TrialResult {
   TrialSummary summary;
@@ -84,6 +95,7 @@ struct TrialResult {
   std::vector<std::uint8_t> combined_map;   ///< (cells) the swarm's joined map at the end
   std::vector<Pose> final_poses;            ///< (robots)
   std::vector<std::int64_t> robot_collisions;  ///< (robots) stalled moves
+  std::vector<DoorwayCount> doorway_counts;    ///< (the world's doorways)
   Profile profile;
   double wall_seconds = 0.0;
 };

@@ -185,6 +185,10 @@ World prepare_world(const Spec& spec, OccupancyGrid grid, std::string map_label)
   for (const Pose& p : w.start) seeds.push_back(g.index(g.cell_x(p.x), g.cell_y(p.y)));
   w.reachable = reachable_free_cells(w.grid, seeds);
   for (std::uint8_t r : w.reachable) w.reachable_free += r;
+  if (is_builtin_map(spec.map)) {
+    w.doorways = DoorwayFinder(map_doorways(spec.map, g, static_cast<std::uint64_t>(spec.map_seed)),
+                               spec.doorway_radius_m, g.width_m(), g.height_m());
+  }
   w.sensor = sensor_model(spec);
   if (w.sensor.exact()) w.tile_free = ground_free_per_tile(w.grid);  // (only exact maps track complete tiles)
   const Calibration cal = calibrate(spec);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "agents/controllers.h"
+#include "engine/doorways.h"
 #include "engine/grid.h"
 #include "engine/scenario.h"
 #include "sensors/range_sensor.h"
@@ -21,6 +22,7 @@ struct World {
   std::vector<std::uint8_t> reachable; ///< (cells) free and reachable from the start
   std::int64_t reachable_free = 0;     ///< count of reachable cells
   std::vector<Pose> start;             ///< (robots) nominal start poses
+  DoorwayFinder doorways;              ///< the map's doorways (the rooms generator's; none for a PNG)
   std::vector<std::uint16_t> tile_free; ///< (map tiles) ground_free_per_tile(grid); empty unless sensor.exact()
   sensors::RangeSensorModel sensor;
   agents::ForceParams forces;

@@ -19,6 +19,7 @@ add_executable(swarmex_tests
   engine/slab_pool_test.cpp
   engine/coverage_test.cpp
   engine/world_test.cpp
+  engine/doorways_test.cpp
   engine/text_test.cpp
   e2e/study_cli_test.cpp
   e2e/report_cli_test.cpp

@@ -80,6 +80,7 @@ class Config:
     seconds: int
     axis_attrs: dict          # "sharing.mode" -> "'range'" (TOML text as stored)
     time_limit_s: float
+    tick_s: float = 0.05      # physics.tick_s
     data: dict = field(default_factory=dict)   # done rows only
     coverage: Optional[np.ndarray] = None      # [done, seconds]
     n_done: int = 0
@@ -129,7 +130,8 @@ def _toml_plain(text: str) -> str:
 
 
 FLOAT_FIELDS = ["final_coverage", "t50_s", "t90_s", "t99_s", "rate40", "settle_time_s", "stop_time_s"]
-INT_FIELDS = ["collisions", "bumps", "control_steps", "messages", "bytes"]
+INT_FIELDS = ["collisions", "bumps", "control_steps", "messages", "bytes",
+              "doorways", "door_ticks", "door_stalls", "door_crossings"]
 REQUIRED = ["done", "final_coverage", "t90_s", "rate40", "settle_time_s", "stop_reason", "coverage"]
 
 
@@ -182,10 +184,13 @@ def load_study(path: str) -> Study:
             done = g["done"][:] == 1
             seconds = _i(ga["seconds"]) if "seconds" in ga else int(g["coverage"].shape[1])
             limit = float(seconds - 1)
+            tick = 0.05
             if "scenario" in g:
                 try:
-                    limit = float(tomllib.loads(_s(g["scenario"][()])).get("time_limit_s", limit))
-                except (tomllib.TOMLDecodeError, TypeError, ValueError):
+                    scenario = tomllib.loads(_s(g["scenario"][()]))
+                    limit = float(scenario.get("time_limit_s", limit))
+                    tick = float(scenario.get("physics", {}).get("tick_s", tick))
+                except (tomllib.TOMLDecodeError, TypeError, ValueError, AttributeError):
                     pass
             c = Config(
                 id=_i(ga["id"]) if "id" in ga else int(name),
@@ -196,6 +201,7 @@ def load_study(path: str) -> Study:
                 seconds=seconds,
                 axis_attrs={k[5:]: _s(v) for k, v in ga.items() if k.startswith("axis:")},
                 time_limit_s=limit,
+                tick_s=tick,
             )
             for k in FLOAT_FIELDS + INT_FIELDS + ["stop_reason"]:
                 if k in g:
@@ -461,6 +467,40 @@ def size_scaling(st: Study, n_boot: int = N_BOOT) -> list:
             if r.n > 0:  # (the next size is compared with the last one that has trials)
                 prev = c
         out.append(dict(fixed=fixed, rows=rows))
+    return out
+
+
+def doorway_stats(st: Study) -> list:
+    """Crowding at the doorways, for every configuration whose map has known
+    doorways (the rooms generator's; none in files of earlier builds).
+
+    Per trial, over its simulated time T with D doorways and tick dt: robots
+    at a doorway on average, door_ticks dt / (D T); robots stalled at one,
+    door_stalls dt / (D T); the share of the swarm's stalls that happened at a
+    doorway, door_stalls / collisions (trials without stalls left out); and
+    passages a doorway-minute, door_crossings / (D T / 60). Mean and t
+    interval over the trials.
+    """
+    out = []
+    for c in st.configs:
+        doors = c.data.get("doorways")
+        if doors is None or c.n_done == 0 or not (doors > 0).all():
+            continue
+        d = doors.astype(float)
+        t = c.data["stop_time_s"]
+        coll = c.data["collisions"].astype(float)
+        stalls = c.data["door_stalls"].astype(float)
+        share = np.where(coll > 0, stalls / np.where(coll > 0, coll, 1.0), np.nan)
+
+        def ci(x):
+            r = S.mean_ci(x, LEVEL)
+            return dict(mean=r.mean, lo=r.lo, hi=r.hi, n=r.n)
+
+        out.append(dict(config=c.id, label=c.label, doorways=int(d[0]), n_done=c.n_done,
+                        robots_at_doorway=ci(c.data["door_ticks"] * c.tick_s / (d * t)),
+                        robots_stalled_at_doorway=ci(stalls * c.tick_s / (d * t)),
+                        stall_share_at_doorways=ci(share),
+                        passages_per_doorway_minute=ci(c.data["door_crossings"] / (d * t / 60.0))))
     return out
 
 
@@ -989,6 +1029,26 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT,
                  "mean and 95% CI, one line per group; the dotted line grows in proportion to robots from the "
                  "first group's smallest size")
 
+    doorways = doorway_stats(st)
+    if doorways:
+        d.h(2, "Doorways")
+        d.p("Crowding at the doorways, for the configurations whose map has known doorways (the generated rooms "
+            "map). A robot is at a doorway while its centre lies within `metrics.doorway_radius_m` (0.5 m by "
+            "default) of the opening. Per trial, over its simulated time: the **robots at a doorway** and the "
+            "**robots stalled at a doorway**, on average over the doorways and the time (a queue of 2 robots "
+            "waiting at every doorway throughout reads 2); the **share of the stalls** (collisions) that happened "
+            "at a doorway; and the **passages** through a doorway a minute, either way. Mean [95% CI] over the "
+            "trials (Student's t).")
+        rows = []
+        for r in doorways:
+            rows.append([r["label"], r["doorways"], r["n_done"]] + [
+                fci(r[k]["mean"], r[k]["lo"], r[k]["hi"], 3) for k in
+                ("robots_at_doorway", "robots_stalled_at_doorway", "stall_share_at_doorways",
+                 "passages_per_doorway_minute")])
+        d.table(["configuration", "doorways", "done", "robots at a doorway", "robots stalled at a doorway",
+                 "share of stalls at doorways", "passages a doorway-minute"], rows,
+                ["l", "r", "r", "r", "r", "r", "r"])
+
     d.h(2, "Comparisons", anchor="comparisons")
     d.p("For each swept axis, every pair of configurations that differ only on that axis, all other axes "
         f"held fixed (groups found from {st.axis_grouping}). **A** is the later value in the study's list, "
@@ -1116,6 +1176,7 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT,
         configs=cs,
         comparisons=comps,
         swarm_size=scaling,
+        doorways=doorways,
         figures=figures,
     )
     with open(os.path.join(outdir, "report.json"), "w", encoding="utf-8") as fh:

@@ -160,22 +160,31 @@ OccupancyGrid generate_square(const GridGeometry& geometry) {
   return grid;
 }
 
-OccupancyGrid generate_rooms(const GridGeometry& geometry, std::uint64_t seed) {
-  OccupancyGrid grid(geometry);
-  if (geometry.cell_count() == 0) return grid;
+namespace {
+
+// a rooms map before it is drawn: its wall lines and its doorways (cells)
+struct RoomsPlan {
+  int t = 1;                // wall thickness
+  std::vector<int> vx, vy;  // vx[i] / vy[j]: the first cell of the wall left of column i / below row j
+  struct Door {
+    bool vertical;   // cut through a wall along y
+    int wall;        // the wall's first cell across it
+    int start, end;  // the opening along it, [start, end)
+  };
+  std::vector<Door> doors;
+};
+
+RoomsPlan plan_rooms(const GridGeometry& geometry, std::uint64_t seed) {
+  RoomsPlan plan;
   const double res = geometry.resolution_m;
-  const int t = cells_for(kWallThicknessM, res);
+  const int t = plan.t = cells_for(kWallThicknessM, res);
   const RandomStream rng = map_stream(seed);
 
-  // wall lines: vx[i] / vy[j] is the first cell of the wall left of column i
-  // / below row j; room (i, j) is free over [vx[i] + t, vx[i + 1])
-  const std::vector<int> vx = room_wall_starts(geometry.width, res, t, rng, rooms_wall_x);
-  const std::vector<int> vy = room_wall_starts(geometry.height, res, t, rng, rooms_wall_y);
+  // room (i, j) is free over [vx[i] + t, vx[i + 1])
+  const std::vector<int>& vx = plan.vx = room_wall_starts(geometry.width, res, t, rng, rooms_wall_x);
+  const std::vector<int>& vy = plan.vy = room_wall_starts(geometry.height, res, t, rng, rooms_wall_y);
   const int nx = static_cast<int>(vx.size()) - 1;
   const int ny = static_cast<int>(vy.size()) - 1;
-  draw_boundary(grid, t);
-  for (int i = 1; i < nx; ++i) fill_box(grid, vx[i], 0, vx[i] + t, geometry.height, true);
-  for (int j = 1; j < ny; ++j) fill_box(grid, 0, vy[j], geometry.width, vy[j] + t, true);
 
   // the interior wall segments between neighbouring rooms, in a fixed order
   struct Edge {
@@ -212,7 +221,7 @@ OccupancyGrid generate_rooms(const GridGeometry& geometry, std::uint64_t seed) {
     if (!door[e] && rng.uniform(rooms_extra_door, e) < kExtraDoorProbability) door[e] = true;
   }
 
-  // cut each doorway through its wall, clear of the corners where possible
+  // place each doorway in its wall, clear of the corners where possible
   const int dw = cells_for(kDoorWidthM, res);
   const int margin = cells_for(kDoorCornerClearanceM, res);
   for (std::size_t e = 0; e < edges.size(); ++e) {
@@ -225,14 +234,44 @@ OccupancyGrid generate_rooms(const GridGeometry& geometry, std::uint64_t seed) {
     if (hi - lo >= dw + 2 * margin) {
       start = static_cast<int>(rng.integer(rooms_door_place, e, lo + margin, hi - margin - dw));
     }
-    const int end = std::min(hi, start + dw);
+    plan.doors.push_back({d.vertical, d.vertical ? vx[d.i + 1] : vy[d.j + 1], start, std::min(hi, start + dw)});
+  }
+  return plan;
+}
+
+}  // namespace
+
+OccupancyGrid generate_rooms(const GridGeometry& geometry, std::uint64_t seed) {
+  OccupancyGrid grid(geometry);
+  if (geometry.cell_count() == 0) return grid;
+  const RoomsPlan plan = plan_rooms(geometry, seed);
+  const int t = plan.t;
+  draw_boundary(grid, t);
+  for (std::size_t i = 1; i + 1 < plan.vx.size(); ++i) fill_box(grid, plan.vx[i], 0, plan.vx[i] + t, geometry.height, true);
+  for (std::size_t j = 1; j + 1 < plan.vy.size(); ++j) fill_box(grid, 0, plan.vy[j], geometry.width, plan.vy[j] + t, true);
+  // cut each doorway through its wall
+  for (const RoomsPlan::Door& d : plan.doors) {
     if (d.vertical) {
-      fill_box(grid, vx[d.i + 1], start, vx[d.i + 1] + t, end, false);
+      fill_box(grid, d.wall, d.start, d.wall + t, d.end, false);
     } else {
-      fill_box(grid, start, vy[d.j + 1], end, vy[d.j + 1] + t, false);
+      fill_box(grid, d.start, d.wall, d.end, d.wall + t, false);
     }
   }
   return grid;
+}
+
+std::vector<Doorway> rooms_doorways(const GridGeometry& geometry, std::uint64_t seed) {
+  std::vector<Doorway> out;
+  if (geometry.cell_count() == 0) return out;
+  const RoomsPlan plan = plan_rooms(geometry, seed);
+  const double res = geometry.resolution_m;
+  for (const RoomsPlan::Door& d : plan.doors) {
+    const double across = (d.wall + 0.5 * plan.t) * res;  // the wall's centre line
+    const double a = d.start * res;
+    const double b = d.end * res;
+    out.push_back(d.vertical ? Doorway{across, a, across, b} : Doorway{a, across, b, across});
+  }
+  return out;
 }
 
 // ---------------------------------------------------------------------------
@@ -724,6 +763,12 @@ OccupancyGrid generate_map(const std::string& name, const GridGeometry& geometry
   if (name == "caves") return generate_caves(geometry, seed);
   if (name == "field") return generate_field(geometry, seed);
   throw std::invalid_argument("unknown map '" + name + "'");
+}
+
+std::vector<Doorway> map_doorways(const std::string& name, const GridGeometry& geometry,
+                                  std::uint64_t seed) {
+  if (name == "rooms") return rooms_doorways(geometry, seed);
+  return {};
 }
 
 }  // namespace swarmex

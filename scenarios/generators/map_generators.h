@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/doorways.h"
 #include "engine/grid.h"
 
 namespace swarmex {
@@ -20,10 +21,17 @@ namespace swarmex {
 [[nodiscard]] OccupancyGrid generate_map(const std::string& name, const GridGeometry& geometry,
                                          std::uint64_t seed);
 
+/// The doorways of a built-in map, as generate_map(name, geometry, seed)
+/// cuts them: the rooms map's, none for the others.
+[[nodiscard]] std::vector<Doorway> map_doorways(const std::string& name, const GridGeometry& geometry,
+                                                std::uint64_t seed);
+
 /// An empty arena with a boundary wall 0.1 m thick.
 [[nodiscard]] OccupancyGrid generate_square(const GridGeometry& geometry);
 /// An indoor floor plan: rooms of about 2.5-3.5 m joined by ~0.8 m doorways.
 [[nodiscard]] OccupancyGrid generate_rooms(const GridGeometry& geometry, std::uint64_t seed);
+/// The rooms map's doorways, in the order it cuts them.
+[[nodiscard]] std::vector<Doorway> rooms_doorways(const GridGeometry& geometry, std::uint64_t seed);
 /// Clumps of irregular obstacles in an open cave with a boundary wall.
 [[nodiscard]] OccupancyGrid generate_caves(const GridGeometry& geometry, std::uint64_t seed);
 /// An open field with a boundary wall and random round and square obstacles

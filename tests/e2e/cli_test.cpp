@@ -79,19 +79,39 @@ TEST_CASE("swarmex run writes an HDF5 file that reads back whole", "[e2e]") {
   std::vector<hsize_t> dims;
   const auto gt = h5::read_array<std::uint8_t>(map.id(), "ground_truth", &dims);
   CHECK(dims == std::vector<hsize_t>{500, 500});
+  // the rooms map's doorways: openings in free ground, counts that add up
+  h5::Handle doors = h5::open_group(f.id(), "doorways");
+  const auto x0 = h5::read_array<double>(doors.id(), "x0"), y0 = h5::read_array<double>(doors.id(), "y0");
+  const auto x1 = h5::read_array<double>(doors.id(), "x1"), y1 = h5::read_array<double>(doors.id(), "y1");
+  const auto ticks = h5::read_array<std::int64_t>(doors.id(), "ticks");
+  const auto crossings = h5::read_array<std::int64_t>(doors.id(), "crossings");
+  REQUIRE(x0.size() == static_cast<std::size_t>(h5::attr_int(sum.id(), "doorways")));
+  REQUIRE(x0.size() >= 8);
+  REQUIRE(ticks.size() == x0.size());
+  std::int64_t all_ticks = 0, all_crossings = 0;
+  for (std::size_t d = 0; d < x0.size(); ++d) {
+    const auto mx = static_cast<std::size_t>((x0[d] + x1[d]) / 0.04), my = static_cast<std::size_t>((y0[d] + y1[d]) / 0.04);
+    CHECK(gt[my * 500 + mx] == 0);  // (row 0 is the bottom)
+    all_ticks += ticks[d];
+    all_crossings += crossings[d];
+  }
+  CHECK(all_ticks == h5::attr_int(sum.id(), "door_ticks"));
+  CHECK(all_crossings == h5::attr_int(sum.id(), "door_crossings"));
+  CHECK(h5::attr_double(doors.id(), "radius_m") == 0.5);
 
   const Outcome info = swarmex_cli("info --json " + h5);
   REQUIRE(info.code == 0);
   for (const char* key : {"\"seed\": 4", "\"map\": \"rooms\"", "\"robots\": 10",
                           "\"controller\": \"vf-frontier\"", "\"sharing\": \"none\"",
                           "\"final_coverage\"", "\"t90\"", "\"rate40\"", "\"stop_reason\"",
-                          "\"collisions\"", "\"wall_seconds\""}) {
+                          "\"collisions\"", "\"door_crossings\"", "\"wall_seconds\""}) {
     CHECK_THAT(info.output, Catch::Contains(key));
   }
   CHECK_THAT(info.output, Catch::Contains(digest_in(o.output)));
   const Outcome text = swarmex_cli("info " + h5);
   CHECK(text.code == 0);
   CHECK_THAT(text.output, Catch::Contains("coverage"));
+  CHECK_THAT(text.output, Catch::Contains("passages"));
 }
 
 TEST_CASE("the embedded default runs, and --threads does not change the digest", "[e2e]") {

@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "engine/error.h"
+#include "engine/h5.h"
 #include "engine/journal.h"
 #include "engine/study_file.h"
 #include "engine/world.h"
@@ -232,11 +233,13 @@ TEST_CASE("a study file round-trips its plan and records", "[study][hdf5]") {
     r.summary.final_coverage = 0.5;
     r.summary.stop_reason = StopReason::settled;
     r.summary.messages = 9;
+    r.summary.door_crossings = 6;
     r.coverage.assign(plan.configs[3].seconds, 0.25);
     w.write(r);
     w.close(1.0);
   }
   const StudyData d = read_study_file(dir + "/s.h5");
+  CHECK(d.records.at(0).summary.door_crossings == 6);
   CHECK(d.plan.same_study(plan));
   CHECK(d.plan.shard.text() == "1/2");
   REQUIRE(d.records.size() == 1);
@@ -245,6 +248,92 @@ TEST_CASE("a study file round-trips its plan and records", "[study][hdf5]") {
   CHECK(d.records[0].summary.messages == 9);
   CHECK(d.records[0].coverage.size() == 11);
   CHECK(read_study_map(dir + "/s.h5", 5).cells() == grids[5].cells());
+}
+
+TEST_CASE("a study file of an earlier build, without the later counts, reads them as 0", "[study][hdf5]") {
+  const std::string dir = test::temp_dir("study-file-earlier");
+  const Study study = parse_study(kStudy, "st.toml", "");
+  const StudyPlan plan = make_plan(study, Shard{});
+  std::vector<OccupancyGrid> grids;
+  for (const StudyConfig& c : study.configs) grids.push_back(load_map(c.spec));
+  std::vector<const OccupancyGrid*> maps;
+  for (const auto& g : grids) maps.push_back(&g);
+  const std::string path = dir + "/s.h5";
+  {
+    StudyFileWriter w(path, plan, maps, make_provenance(0, 1, "test"));
+    TrialRecord r;
+    r.config = 2;
+    r.seed = trial_seed(5, 2, 0);
+    r.summary.bumps = 4;
+    r.summary.door_ticks = 8;
+    r.coverage.assign(plan.configs[2].seconds, 0.5);
+    w.write(r);
+    w.close(1.0);
+  }
+  {
+    h5::Handle f(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
+    for (std::size_t k = kFirstLaterCount; k < std::size(kSummaryCounts); ++k) {
+      REQUIRE(H5Ldelete(f.id(), ("/configs/002/" + std::string(kSummaryCounts[k].name)).c_str(), H5P_DEFAULT) >= 0);
+    }
+  }
+  const StudyData d = read_study_file(path);
+  REQUIRE(d.records.size() == 1);
+  CHECK(d.records[0].summary.bumps == 4);
+  CHECK(d.records[0].summary.door_ticks == 0);
+}
+
+TEST_CASE("the journal keeps the later counts, and reads records of earlier builds without them",
+          "[study][journal]") {
+  const std::string dir = test::temp_dir("journal-later-counts");
+  const StudyPlan plan = make_plan(parse_study(kStudy, "st.toml", ""), Shard{});
+  const std::string path = dir + "/j";
+  {
+    Journal j = Journal::create(path, plan);
+    TrialRecord r;
+    r.config = 1;
+    r.summary.collisions = 3;
+    r.summary.doorways = 7;
+    r.summary.door_stalls = 2;
+    r.summary.door_crossings = 5;
+    r.coverage = {0.0, 0.5};
+    j.append(r);
+  }
+  auto read = read_journal(path);
+  REQUIRE(read);
+  REQUIRE(read->records.size() == 1);
+  CHECK(read->records[0].summary.doorways == 7);
+  CHECK(read->records[0].summary.door_stalls == 2);
+  CHECK(read->records[0].summary.door_crossings == 5);
+  // the record as an earlier build wrote it: without the trailing counts,
+  // its length and checksum redone
+  std::string bytes;
+  {
+    std::ifstream f(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  }
+  const std::size_t head = bytes.find('\n') + 1;
+  std::uint32_t plan_len, len;
+  std::memcpy(&plan_len, bytes.data() + head + 4, 4);
+  const std::size_t rec = head + 16 + plan_len;
+  std::memcpy(&len, bytes.data() + rec + 4, 4);
+  const auto later = static_cast<std::uint32_t>(8 * (std::size(kSummaryCounts) - kFirstLaterCount));
+  REQUIRE(rec + 16 + len == bytes.size());
+  const std::uint32_t old_len = len - later;
+  std::string old = bytes.substr(0, rec + 16 + old_len);
+  std::memcpy(old.data() + rec + 4, &old_len, 4);
+  const std::uint64_t sum = XXH3_64bits(old.data() + rec + 16, old_len);
+  std::memcpy(old.data() + rec + 8, &sum, 8);
+  {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f << old;
+  }
+  read = read_journal(path);
+  REQUIRE(read);
+  REQUIRE(read->records.size() == 1);
+  CHECK(read->records[0].summary.collisions == 3);
+  CHECK(read->records[0].coverage == std::vector<double>{0.0, 0.5});
+  CHECK(read->records[0].summary.doorways == 0);
+  CHECK(read->records[0].summary.door_crossings == 0);
 }
 
 TEST_CASE("every shipped study file loads, each configuration's world fits", "[study]") {

@@ -86,7 +86,17 @@ def write_study(path, study_text, axes, configs, trials, seconds=61, seed=7):
             for k in INTS:
                 v = rng.integers(0, 1000, trials)
                 v[nd] = 0
+                vals[k] = v
                 g.create_dataset(k, data=v.astype(np.int64))
+            if "doorways" in c:  # (the later counts, on maps with doorways)
+                ticks = rng.integers(0, 20000, trials)
+                door = dict(doorways=np.full(trials, c["doorways"]), door_ticks=ticks,
+                            door_stalls=(vals["collisions"] * rng.uniform(0, 1, trials)).astype(np.int64),
+                            door_crossings=rng.integers(0, 500, trials))
+                for k, v in door.items():
+                    v = np.where(done, v, 0).astype(np.int64)
+                    vals[k] = v
+                    g.create_dataset(k, data=v)
             cov[nd, :] = np.nan
             g.create_dataset("coverage", data=cov, dtype="<f8")
             g.create_dataset("done", data=done.astype(np.uint8))
@@ -514,6 +524,59 @@ class SwarmSizeStudy(ReportedStudy):
         rep, md = report_of(self, SHARING_TOML, ["map", "sharing"], sharing_configs(), 10, 41)
         self.assertEqual(rep["swarm_size"], [])
         self.assertNotIn("Swarm size", md)
+
+
+class DoorwayStudy(ReportedStudy):
+    """The doorway counts of the configurations on a map with doorways, none for the others."""
+
+    @classmethod
+    def setUpClass(cls):
+        text = 'seed = 5\ntrials = 10\n[axes]\nmap = ["caves", "rooms"]\nrobots = [10, 100]\n'
+        configs = []
+        for m in ("caves", "rooms"):
+            for n in (10, 100):
+                done = np.ones(10, bool)
+                done[3] = n == 100
+                c = dict(label=f"{m}/{n}/vf-frontier/none", map_label=m, done=done, level=0.5,
+                         axis={"map": f"'{m}'", "robots": str(n)})
+                if m == "rooms":
+                    c["doorways"] = 40
+                configs.append(c)
+        cls.report("doors.h5", text, ["map", "robots"], configs, 10, seconds=41)
+        assert cls.proc.returncode == 0, cls.proc.stderr
+
+    def test_only_the_maps_with_doorways(self):
+        self.assertEqual([r["config"] for r in self.rep["doorways"]], [2, 3])
+        self.assertEqual([r["doorways"] for r in self.rep["doorways"]], [40, 40])
+
+    def test_numbers_from_the_done_trials(self):
+        for r in self.rep["doorways"]:
+            cid = r["config"]
+            t = self.done(cid, "stop_time_s")
+            dt = 0.05
+            self.assertEqual(r["n_done"], t.size)
+            want = dict(robots_at_doorway=self.done(cid, "door_ticks") * dt / (40 * t),
+                        robots_stalled_at_doorway=self.done(cid, "door_stalls") * dt / (40 * t),
+                        stall_share_at_doorways=self.done(cid, "door_stalls") / self.done(cid, "collisions"),
+                        passages_per_doorway_minute=self.done(cid, "door_crossings") / (40 * t / 60))
+            for k, v in want.items():
+                got = r[k]
+                self.assertEqual(got["n"], v.size, k)
+                self.assertAlmostEqual(got["mean"], v.mean(), places=12, msg=k)
+                h = stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / math.sqrt(v.size)
+                self.assertAlmostEqual(got["hi"] - got["mean"], h, places=12, msg=k)
+
+    def test_markdown(self):
+        self.assertIn("## Doorways", self.md)
+        r = self.rep["doorways"][1]
+        x = r["passages_per_doorway_minute"]
+        self.assertIn(f"| {r['label']} | 40 | {r['n_done']} |", self.md)
+        self.assertIn(f"{x['mean']:.3f} [{x['lo']:.3f}, {x['hi']:.3f}]", self.md)
+
+    def test_no_section_without_doorways(self):
+        rep, md = report_of(self, SHARING_TOML, ["map", "sharing"], sharing_configs(), 10, 41)
+        self.assertEqual(rep["doorways"], [])
+        self.assertNotIn("Doorways", md)
 
 
 class BadInput(unittest.TestCase):

@@ -1,0 +1,55 @@
+#pragma once
+// Doorways and the crowding at them: how long robots spend at each doorway,
+// how often they stall there, and how often they pass through.
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/spatial_index.h"
+
+namespace swarmex {
+
+/// A doorway: the opening cut through a wall, as the segment that spans the
+/// opening along the wall's centre line (metres).
+struct Doorway {
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+
+/// One doorway's counts over a trial (robot-ticks and passages).
+struct DoorwayCount {
+  std::int64_t ticks = 0;      ///< robot-ticks with the centre within the radius of the opening
+  std::int64_t stalls = 0;     ///< those ticks on which the robot's move did not happen
+  std::int64_t crossings = 0;  ///< moves that took a centre across the opening
+};
+
+/// Finds the doorway a robot is at: the one whose opening lies nearest its
+/// centre, within a radius.
+class DoorwayFinder {
+ public:
+  DoorwayFinder() = default;
+  DoorwayFinder(std::vector<Doorway> doors, double radius_m, double world_w_m, double world_h_m);
+
+  [[nodiscard]] bool empty() const { return doors_.empty(); }
+  [[nodiscard]] const std::vector<Doorway>& doors() const { return doors_; }
+  [[nodiscard]] double radius_m() const { return radius_; }
+
+  /// The doorway whose opening is nearest (x, y) and no farther than the
+  /// radius (the lower index on a tie), or -1.
+  [[nodiscard]] int at(double x, double y) const;
+
+  /// Whether the move from (ax, ay) to (bx, by) crossed doorway d's wall
+  /// line. A centre within the radius of the opening that crosses the line
+  /// went through the opening, since walls stop the robots.
+  [[nodiscard]] bool crossed(int d, double ax, double ay, double bx, double by) const;
+
+  /// The distance from (x, y) to doorway d's opening.
+  [[nodiscard]] double distance(int d, double x, double y) const;
+
+ private:
+  std::vector<Doorway> doors_;
+  double radius_ = 0;
+  double reach_ = 0;  // radius plus the longest half opening: a query's candidate square
+  SpatialIndex index_;  // over the openings' midpoints
+};
+
+}  // namespace swarmex

@@ -1,0 +1,163 @@
+// Doorways: finding the one a robot is at, passages through it, the rooms
+// generator's doorways against its map, and a trial's counts.
+
+#include "engine/doorways.h"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+
+#include "engine/parallel.h"
+#include "engine/trial.h"
+#include "scenarios/generators/map_generators.h"
+
+using namespace swarmex;
+
+TEST_CASE("a doorway finder gives the nearest opening within the radius", "[doorways]") {
+  // a vertical opening at x = 2 from y = 1 to 2, a horizontal one at y = 4
+  const DoorwayFinder f({{2, 1, 2, 2}, {5, 4, 6, 4}, {3, 1, 3, 2}}, 0.5, 10, 10);
+  CHECK(f.at(2.3, 1.5) == 0);
+  CHECK(f.at(2.0, 0.6) == 0);         // past the end, within the radius of it
+  CHECK(f.at(2.0, 0.45) == -1);
+  CHECK(f.at(5.5, 4.5) == 1);         // exactly the radius counts
+  CHECK(f.at(5.5, 4.51) == -1);
+  CHECK(f.at(2.4, 1.5) == 0);
+  CHECK(f.at(2.6, 1.5) == 2);
+  CHECK(f.at(2.5, 1.5) == 0);         // a tie: the lower index
+  CHECK(f.distance(1, 7, 4) == Approx(1.0));
+  // against brute force at random points
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0, 10);
+  for (int k = 0; k < 20000; ++k) {
+    const double x = u(rng), y = u(rng);
+    int best = -1;
+    for (int d = 0; d < 3; ++d) {
+      if (f.distance(d, x, y) <= 0.5 && (best < 0 || f.distance(d, x, y) < f.distance(best, x, y))) best = d;
+    }
+    REQUIRE(f.at(x, y) == best);
+  }
+  CHECK(DoorwayFinder().at(1, 1) == -1);
+}
+
+TEST_CASE("a passage is a move across the doorway's wall line", "[doorways]") {
+  const DoorwayFinder f({{2, 1, 2, 2}, {5, 4, 6, 4}}, 0.5, 10, 10);
+  CHECK(f.crossed(0, 1.99, 1.5, 2.01, 1.5));
+  CHECK(f.crossed(0, 2.01, 1.5, 1.99, 1.6));
+  CHECK_FALSE(f.crossed(0, 2.01, 1.5, 2.3, 1.6));
+  CHECK(f.crossed(1, 5.5, 3.9, 5.5, 4.0));   // onto the line counts as the far side
+  CHECK_FALSE(f.crossed(1, 5.5, 4.0, 5.5, 4.2));
+}
+
+TEST_CASE("the rooms generator's doorways are its map's openings", "[doorways][maps]") {
+  for (const GridGeometry g : {GridGeometry{500, 500, 0.02}, GridGeometry{1500, 1000, 0.02}, GridGeometry{300, 300, 0.05}}) {
+    for (std::uint64_t seed : {1u, 7u}) {
+      INFO(g.width << " x " << g.height << " seed " << seed);
+      const OccupancyGrid map = generate_rooms(g, seed);
+      const std::vector<Doorway> doors = rooms_doorways(g, seed);
+      // a spanning tree over the rooms at least: rooms - 1 doorways
+      const int rooms = static_cast<int>(std::lround(g.width_m() / 3.0)) * static_cast<int>(std::lround(g.height_m() / 3.0));
+      CHECK(static_cast<int>(doors.size()) >= rooms - 1);
+      CHECK(doors.size() == map_doorways("rooms", g, seed).size());
+      for (const Doorway& d : doors) {
+        const double len = std::hypot(d.x1 - d.x0, d.y1 - d.y0);
+        CHECK(len == Approx(0.8).margin(g.resolution_m));
+        const double ux = (d.x1 - d.x0) / len, uy = (d.y1 - d.y0) / len;
+        // the opening is free, and the wall goes on past both ends
+        for (double s = 0.5 * g.resolution_m; s < len; s += g.resolution_m) {
+          CHECK_FALSE(map.is_wall(g.cell_x(d.x0 + s * ux), g.cell_y(d.y0 + s * uy)));
+        }
+        const double past = 1.5 * g.resolution_m;
+        CHECK(map.is_wall(g.cell_x(d.x0 - past * ux), g.cell_y(d.y0 - past * uy)));
+        CHECK(map.is_wall(g.cell_x(d.x1 + past * ux), g.cell_y(d.y1 + past * uy)));
+        // and across it, the wall's two faces are free on both sides
+        const double off = 0.1;
+        const double mx = 0.5 * (d.x0 + d.x1), my = 0.5 * (d.y0 + d.y1);
+        CHECK_FALSE(map.is_wall(g.cell_x(mx - off * uy), g.cell_y(my + off * ux)));
+        CHECK_FALSE(map.is_wall(g.cell_x(mx + off * uy), g.cell_y(my - off * ux)));
+      }
+    }
+  }
+  CHECK(map_doorways("caves", GridGeometry{500, 500, 0.02}, 1).empty());
+}
+
+TEST_CASE("a trial counts the robot-ticks, stalls and passages at doorways", "[doorways][trial]") {
+  const std::vector<std::string> sets{"map=rooms", "robots=20", "time_limit_s=120", "stop.when_settled=false"};
+  const World w = prepare_world(parse_scenario("", "test", sets));
+  REQUIRE_FALSE(w.doorways.empty());
+  const TrialResult r = run_trial(w, 5);
+  const TrialSummary& s = r.summary;
+  CHECK(s.doorways == static_cast<std::int64_t>(w.doorways.doors().size()));
+  REQUIRE(r.doorway_counts.size() == w.doorways.doors().size());
+  std::int64_t ticks = 0, stalls = 0, crossings = 0;
+  for (const DoorwayCount& c : r.doorway_counts) {
+    CHECK(c.stalls <= c.ticks);
+    ticks += c.ticks;
+    stalls += c.stalls;
+    crossings += c.crossings;
+  }
+  CHECK(s.door_ticks == ticks);
+  CHECK(s.door_stalls == stalls);
+  CHECK(s.door_crossings == crossings);
+  CHECK(s.door_ticks > 0);
+  CHECK(s.door_crossings > 0);
+  CHECK(s.door_stalls <= s.collisions);
+  const std::int64_t robot_ticks = 20 * std::llround(s.stop_time_s / r.tick_s);
+  CHECK(s.door_ticks < robot_ticks);
+
+  // a radius that takes in the whole world: every robot-tick is at a
+  // doorway, and every stall a stall there
+  std::vector<std::string> wide = sets;
+  wide.push_back("metrics.doorway_radius_m=100");
+  const TrialResult all = run_trial(prepare_world(parse_scenario("", "test", wide)), 5);
+  CHECK(all.summary.digest == s.digest);  // (an observation: the run is the same)
+  CHECK(all.summary.door_ticks == robot_ticks);
+  CHECK(all.summary.door_stalls == s.collisions);
+
+  // the same counts on any thread count
+  TrialOptions split;
+  split.grain = 1;
+  for (int threads : {1, 2, 8}) {
+    const TrialResult t = with_threads(threads, [&] { return run_trial(w, 5, split); });
+    INFO(threads << " threads");
+    CHECK(t.summary.digest == s.digest);
+    for (std::size_t d = 0; d < r.doorway_counts.size(); ++d) {
+      CHECK(t.doorway_counts[d].ticks == r.doorway_counts[d].ticks);
+      CHECK(t.doorway_counts[d].stalls == r.doorway_counts[d].stalls);
+      CHECK(t.doorway_counts[d].crossings == r.doorway_counts[d].crossings);
+    }
+  }
+}
+
+TEST_CASE("passages through a line across the world: their parity is each robot's change of side",
+          "[doorways][trial]") {
+  // one made-up doorway, the line x = 5 across a 10 m square, with a radius
+  // that takes in every robot: a robot's passages are then its crossings of
+  // x = 5, so their sum has the parity of the robots that end on the other
+  // side from where they started, and is at least what the control steps'
+  // poses show
+  World w = prepare_world(parse_scenario("", "test", {"map=square", "robots=30", "time_limit_s=150",
+                                                      "stop.when_settled=false", "stop.when_explored=false"}));
+  w.doorways = DoorwayFinder({{5, -50, 5, 60}}, 100, 10, 10);
+  TrialOptions opt;
+  opt.trace = true;
+  const TrialResult r = run_trial(w, 11, opt);
+  REQUIRE(r.doorway_counts.size() == 1);
+  const std::int64_t crossings = r.doorway_counts[0].crossings;
+  std::vector<int> side(30, -1), changes(30, 0);
+  for (std::size_t k = 0; k < r.trace.x.size(); ++k) {
+    const int i = r.trace.robot[k];
+    const int now = r.trace.x[k] >= 5 ? 1 : 0;  // (the finder's side: on the line is the far side)
+    if (side[i] >= 0 && now != side[i]) ++changes[i];
+    side[i] = now;
+  }
+  int moved = 0, seen = 0;
+  for (int i = 0; i < 30; ++i) {
+    const int start = r.trace.x[i] >= 5 ? 1 : 0;  // (the first rows are tick 0's, one a robot)
+    const int end = r.final_poses[i].x >= 5 ? 1 : 0;
+    moved += start != end;
+    seen += changes[i];
+  }
+  CHECK(crossings > 0);
+  CHECK(crossings >= seen);
+  CHECK(crossings % 2 == moved % 2);
+}
