@@ -349,6 +349,11 @@ def _nan_none(v):
     return v
 
 
+def coverage_times(last: int) -> list:
+    """The seconds at which the report gives coverage: a quarter, half and all of the run."""
+    return sorted({max(0, round(last / 4)), max(0, round(last / 2)), last})
+
+
 def config_stats(c: Config) -> dict:
     d = c.data
     fc = S.mean_ci(d["final_coverage"], LEVEL)
@@ -358,6 +363,18 @@ def config_stats(c: Config) -> dict:
     settle = d["settle_time_s"]
     settled = np.isfinite(settle)
     stc = S.mean_ci(settle, LEVEL)
+    # coverage at a quarter, half and all of the run, and averaged over it
+    # (the area under the curve over the time): unlike rate40 they do not
+    # mistake a swarm that starts spread out, and so sees more at t = 0, for
+    # a slow one
+    last = c.coverage.shape[1] - 1
+    at = {}
+    for t in coverage_times(last):
+        r = S.mean_ci(100.0 * c.coverage[:, t], LEVEL)
+        at[str(t)] = dict(mean=r.mean, lo=r.lo, hi=r.hi, n=r.n)
+    cov = c.coverage
+    mean_cov = (cov.sum(axis=1) - 0.5 * (cov[:, 0] + cov[:, -1])) / last if last > 0 else cov[:, 0]  # (trapezoids)
+    mc = S.mean_ci(100.0 * mean_cov, LEVEL)
     return dict(
         id=c.id, group=c.group, label=c.label, map_label=c.map_label, short_label=c.short,
         axis={k: _toml_plain(v) for k, v in sorted(c.axis_attrs.items())},
@@ -366,6 +383,8 @@ def config_stats(c: Config) -> dict:
         final_coverage=dict(mean=fc.mean, lo=fc.lo, hi=fc.hi, n=fc.n),
         t90_s=dict(mean=t90.mean, lo=t90.lo, hi=t90.hi, n_reached=t90.n, n=c.n_done),
         rate40=dict(mean=r40.mean, lo=r40.lo, hi=r40.hi, n=r40.n),
+        coverage_at_s=at,
+        mean_coverage=dict(mean=mc.mean, lo=mc.lo, hi=mc.hi, n=mc.n),
         stop_reasons={name: int((sr == k).sum()) for k, name in STOP_NAMES.items()},
         settled=dict(n=int(settled.sum()), fraction=(settled.sum() / c.n_done) if c.n_done else math.nan,
                      mean_settle_time_s=stc.mean, lo=stc.lo, hi=stc.hi),
@@ -999,6 +1018,21 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT,
                      + f" (n={c['rate40']['n']})")
         rows.append(r)
     d.table(["configuration"] + [m for m, _, _ in maps], rows)
+
+    d.h(2, "Coverage over time")
+    d.p("Coverage (%) at a quarter, half and the whole of each configuration's time, and the **mean coverage** "
+        "over the run (the area under the coverage curve over the time, sampled every second): mean [95% CI]. "
+        "A swarm that starts spread out sees more at t = 0 and can have a lower rate40 while it covers more; "
+        "these compare such swarms fairly.")
+    rows = []
+    for c in cs:
+        times = list(c["coverage_at_s"].items())
+        rows.append([c["label"], c["n_done"]] +
+                    [f"{t} s: " + fci(v["mean"], v["lo"], v["hi"], 1) for t, v in times] +
+                    [""] * (3 - len(times)) +
+                    [fci(c["mean_coverage"]["mean"], c["mean_coverage"]["lo"], c["mean_coverage"]["hi"], 1)])
+    d.table(["configuration", "done", "quarter", "half", "end", "mean coverage"], rows,
+            ["l", "r", "r", "r", "r", "r"])
 
     scaling = size_scaling(st, n_boot=n_boot)
     if scaling:

@@ -253,6 +253,25 @@ class ControllerStudy(ReportedStudy):
             st = self.done(cid, "settle_time_s")
             self.assertEqual(c["settled"]["n"], int(np.isfinite(st).sum()))
 
+    def test_coverage_over_time(self):
+        for c in self.rep["configs"]:
+            cov = self.done(c["id"], "coverage")
+            self.assertEqual(list(c["coverage_at_s"]), ["15", "30", "60"])
+            if c["n_done"] == 0:  # (configuration 3)
+                self.assertEqual(c["mean_coverage"]["n"], 0)
+                self.assertIn(f"| {c['label']} | 0 | 15 s: - |", self.md)
+                continue
+            for t, v in c["coverage_at_s"].items():
+                x = 100 * cov[:, int(t)]
+                self.assertAlmostEqual(v["mean"], x.mean(), places=12)
+                h = stats.t.ppf(0.975, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size)
+                self.assertAlmostEqual(v["hi"] - v["mean"], h, places=12)
+            auc = 100 * np.array([np.trapz(row, dx=1.0) / 60 for row in cov])
+            self.assertAlmostEqual(c["mean_coverage"]["mean"], auc.mean(), places=12)
+            m = c["mean_coverage"]
+            self.assertIn(f"| {c['label']} | {c['n_done']} | 15 s: ", self.md)
+            self.assertIn(f"{m['mean']:.1f} [{m['lo']:.1f}, {m['hi']:.1f}] |", self.md)
+
     def test_markdown_tables_show_the_json_numbers(self):
         for c in self.rep["configs"]:
             if c["n_done"] == 0:
