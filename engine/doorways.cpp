@@ -44,11 +44,11 @@ int DoorwayFinder::at(double x, double y) const {
   return best;
 }
 
-bool DoorwayFinder::crossed(int d, double ax, double ay, double bx, double by) const {
+double DoorwayFinder::offset(int d, double x, double y) const {
   const Doorway& o = doors_[d];
-  // the side of the wall line, by the sign of the cross product
-  auto side = [&](double x, double y) { return (o.x1 - o.x0) * (y - o.y0) - (o.y1 - o.y0) * (x - o.x0) >= 0; };
-  return side(ax, ay) != side(bx, by);
+  const double ux = o.x1 - o.x0;
+  const double uy = o.y1 - o.y0;
+  return (ux * (y - o.y0) - uy * (x - o.x0)) / std::hypot(ux, uy);
 }
 
 }  // namespace swarmex

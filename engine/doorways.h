@@ -19,7 +19,7 @@ struct Doorway {
 struct DoorwayCount {
   std::int64_t ticks = 0;      ///< robot-ticks with the centre within the radius of the opening
   std::int64_t stalls = 0;     ///< those ticks on which the robot's move did not happen
-  std::int64_t crossings = 0;  ///< moves that took a centre across the opening
+  std::int64_t crossings = 0;  ///< passages through it (DoorwayFinder::offset)
 };
 
 /// Finds the doorway a robot is at: the one whose opening lies nearest its
@@ -37,10 +37,13 @@ class DoorwayFinder {
   /// radius (the lower index on a tie), or -1.
   [[nodiscard]] int at(double x, double y) const;
 
-  /// Whether the move from (ax, ay) to (bx, by) crossed doorway d's wall
-  /// line. A centre within the radius of the opening that crosses the line
-  /// went through the opening, since walls stop the robots.
-  [[nodiscard]] bool crossed(int d, double ax, double ay, double bx, double by) const;
+  /// The signed distance of (x, y) from doorway d's wall line (the line
+  /// through its opening), positive on the left of x0,y0 -> x1,y1. A robot
+  /// passes through a doorway when, staying at it, its centre goes from
+  /// more than a body radius on one side of the line to more than one on
+  /// the other: walls stop robots elsewhere on the line, and a robot that
+  /// only steps into the opening, or jitters in it, does not pass.
+  [[nodiscard]] double offset(int d, double x, double y) const;
 
   /// The distance from (x, y) to doorway d's opening.
   [[nodiscard]] double distance(int d, double x, double y) const;

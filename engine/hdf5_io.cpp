@@ -156,8 +156,10 @@ TrialInfo read_trial_info(const std::string& path) {
   h5::Handle g = h5::open_group(root, "summary");
   TrialSummary& s = info.summary;
   for (const SummaryReal& f : kSummaryReals) s.*f.field = h5::attr_double(g.id(), f.name);
-  for (const SummaryCount& f : kSummaryCounts) {
-    s.*f.field = h5::has_attr(g.id(), f.name) ? h5::attr_int(g.id(), f.name) : 0;  // (later counts: 0 when absent)
+  for (std::size_t k = 0; k < std::size(kSummaryCounts); ++k) {
+    const SummaryCount& f = kSummaryCounts[k];
+    // (a later count absent from an earlier build's file reads 0)
+    s.*f.field = k < kFirstLaterCount || h5::has_attr(g.id(), f.name) ? h5::attr_int(g.id(), f.name) : 0;
   }
   info.stop_reason = h5::attr_string(g.id(), "stop_reason");
   h5::Handle p = h5::open_group(root, "provenance");

@@ -143,9 +143,10 @@ TrialRecord decode_record(In in) {
   if (n > 100000000) throw std::runtime_error("bad record");
   r.coverage.resize(n);
   for (auto& c : r.coverage) c = in.get<double>();
-  // (absent from records of earlier builds: they read 0)
-  if (in.p != in.end) {
-    for (const SummaryCount& f : counts.subspan(kFirstLaterCount)) s.*f.field = in.get<std::int64_t>();
+  // (absent from records of earlier builds: each missing one reads 0)
+  for (const SummaryCount& f : counts.subspan(kFirstLaterCount)) {
+    if (in.p == in.end) break;
+    s.*f.field = in.get<std::int64_t>();
   }
   return r;
 }

@@ -216,10 +216,11 @@ StudyData read_study_file(const std::string& path) {
     std::vector<std::vector<double>> floats;
     std::vector<std::vector<std::int64_t>> ints;
     for (const SummaryReal& f : kSummaryReals) floats.push_back(h5::read_array<double>(g.id(), f.name));
-    for (const SummaryCount& f : kSummaryCounts) {
+    for (std::size_t k = 0; k < std::size(kSummaryCounts); ++k) {
       // (a later count absent from an earlier build's file reads 0)
-      ints.push_back(h5::exists(g.id(), f.name) ? h5::read_array<std::int64_t>(g.id(), f.name)
-                                                : std::vector<std::int64_t>(p.trials, 0));
+      const char* name = kSummaryCounts[k].name;
+      ints.push_back(k < kFirstLaterCount || h5::exists(g.id(), name) ? h5::read_array<std::int64_t>(g.id(), name)
+                                                                      : std::vector<std::int64_t>(p.trials, 0));
     }
     const auto coverage = h5::read_array<double>(g.id(), "coverage");
     for (int t = 0; t < p.trials; ++t) {

@@ -83,8 +83,12 @@ struct State {
   };
   std::vector<Tally> tally;
   std::vector<std::uint8_t> scratch_stalled;
-  std::vector<std::int32_t> door_at;     // (robots, with doorways) this tick's doorway, or -1
-  std::vector<std::uint8_t> door_crossed;  // (robots, with doorways) this tick's move went through it
+  // (robots, with doorways) this tick's doorway or -1; the side of its wall
+  // line the robot was last clear of while at it (-1, +1; 0: not yet); and
+  // whether this tick's move completed a passage
+  std::vector<std::int32_t> door_at;
+  std::vector<std::int8_t> door_side;
+  std::vector<std::uint8_t> door_passed;
   SpatialIndex index;
 
   [[nodiscard]] LocalMap& map_of(int i) { return maps.size() == 1 ? maps[0] : maps[i]; }
@@ -211,7 +215,8 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   const DoorwayFinder& doors = world.doorways;
   if (!doors.empty()) {
     s.door_at.assign(n, -1);
-    s.door_crossed.assign(n, 0);
+    s.door_side.assign(n, 0);
+    s.door_passed.assign(n, 0);
   }
   // (only range sharing reads a map's recent changes)
   LocalMap blank(geo, sharing == SharingMode::range ? LocalMap::kChangeLogKeep : LocalMap::kNoChangeLog);
@@ -536,20 +541,29 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
                            2 * spec.robot_radius_m + 2 * max_step};
     physics::resolve_stalls(moves, n, move_grain, s.scratch_stalled);
     if (!doors.empty()) {
-      // where each robot is after the move, and whether it went through
+      // the doorway each robot is at after the move, and whether it went
+      // through: cleared the wall line on the side opposite the one it was
+      // last clear of, without leaving the doorway
       for_each_index(n, move_grain, [&](int i) {
         const double x = s.stalled[i] ? s.x[i] : s.px[i];
         const double y = s.stalled[i] ? s.y[i] : s.py[i];
         const int d = doors.at(x, y);
+        if (d != s.door_at[i]) s.door_side[i] = 0;
         s.door_at[i] = d;
-        s.door_crossed[i] = d >= 0 && doors.crossed(d, s.x[i], s.y[i], x, y) ? 1 : 0;
+        s.door_passed[i] = 0;
+        if (d < 0) return;
+        const double off = doors.offset(d, x, y);
+        if (std::abs(off) <= spec.robot_radius_m) return;
+        const std::int8_t side = off > 0 ? 1 : -1;
+        s.door_passed[i] = s.door_side[i] == -side ? 1 : 0;
+        s.door_side[i] = side;
       });
       for (int i = 0; i < n; ++i) {
         if (s.door_at[i] < 0) continue;
         DoorwayCount& c = result.doorway_counts[s.door_at[i]];
         ++c.ticks;
         c.stalls += s.stalled[i];
-        c.crossings += s.door_crossed[i];
+        c.crossings += s.door_passed[i];
       }
     }
     for (int i = 0; i < n; ++i) {

@@ -498,17 +498,20 @@ def doorway_stats(st: Study) -> list:
     door_stalls dt / (D T); the share of the swarm's stalls that happened at a
     doorway, door_stalls / collisions (trials without stalls left out); and
     passages a doorway-minute, door_crossings / (D T / 60). Mean and t
-    interval over the trials.
+    interval over the trials that have the counts (n_counted of n_done).
     """
     out = []
     for c in st.configs:
         doors = c.data.get("doorways")
-        if doors is None or c.n_done == 0 or not (doors > 0).all():
+        if doors is None:
             continue
-        d = doors.astype(float)
-        t = c.data["stop_time_s"]
-        coll = c.data["collisions"].astype(float)
-        stalls = c.data["door_stalls"].astype(float)
+        keep = doors > 0  # (trials an earlier build ran, resumed or merged into this file, lack the counts)
+        if not keep.any():
+            continue
+        d = doors[keep].astype(float)
+        t = c.data["stop_time_s"][keep]
+        coll = c.data["collisions"][keep].astype(float)
+        stalls = c.data["door_stalls"][keep].astype(float)
         share = np.where(coll > 0, stalls / np.where(coll > 0, coll, 1.0), np.nan)
 
         def ci(x):
@@ -516,10 +519,11 @@ def doorway_stats(st: Study) -> list:
             return dict(mean=r.mean, lo=r.lo, hi=r.hi, n=r.n)
 
         out.append(dict(config=c.id, label=c.label, doorways=int(d[0]), n_done=c.n_done,
-                        robots_at_doorway=ci(c.data["door_ticks"] * c.tick_s / (d * t)),
+                        n_counted=int(keep.sum()),
+                        robots_at_doorway=ci(c.data["door_ticks"][keep] * c.tick_s / (d * t)),
                         robots_stalled_at_doorway=ci(stalls * c.tick_s / (d * t)),
                         stall_share_at_doorways=ci(share),
-                        passages_per_doorway_minute=ci(c.data["door_crossings"] / (d * t / 60.0))))
+                        passages_per_doorway_minute=ci(c.data["door_crossings"][keep] / (d * t / 60.0))))
     return out
 
 
@@ -1069,17 +1073,20 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT,
         d.p("Crowding at the doorways, for the configurations whose map has known doorways (the generated rooms "
             "map). A robot is at a doorway while its centre lies within `metrics.doorway_radius_m` (0.5 m by "
             "default) of the opening. Per trial, over its simulated time: the **robots at a doorway** and the "
-            "**robots stalled at a doorway**, on average over the doorways and the time (a queue of 2 robots "
-            "waiting at every doorway throughout reads 2); the **share of the stalls** (collisions) that happened "
-            "at a doorway; and the **passages** through a doorway a minute, either way. Mean [95% CI] over the "
-            "trials (Student's t).")
+            "**robots stalled at a doorway** (against a robot or the door's frame), on average over the doorways "
+            "and the time (a queue of 2 robots waiting at every doorway throughout reads 2); the **share of the "
+            "stalls** (collisions) that happened at a doorway; and the **passages** through a doorway a minute, "
+            "either way (a centre that goes from more than a body radius on one side of the wall to more than one "
+            "on the other). Mean [95% CI] over the trials (Student's t); **counted** is the trials that have the "
+            "counts, when trials of an earlier build without them are in the file.")
         rows = []
         for r in doorways:
-            rows.append([r["label"], r["doorways"], r["n_done"]] + [
+            counted = str(r["n_done"]) if r["n_counted"] == r["n_done"] else f"{r['n_counted']} of {r['n_done']}"
+            rows.append([r["label"], r["doorways"], counted] + [
                 fci(r[k]["mean"], r[k]["lo"], r[k]["hi"], 3) for k in
                 ("robots_at_doorway", "robots_stalled_at_doorway", "stall_share_at_doorways",
                  "passages_per_doorway_minute")])
-        d.table(["configuration", "doorways", "done", "robots at a doorway", "robots stalled at a doorway",
+        d.table(["configuration", "doorways", "counted", "robots at a doorway", "robots stalled at a doorway",
                  "share of stalls at doorways", "passages a doorway-minute"], rows,
                 ["l", "r", "r", "r", "r", "r", "r"])
 

@@ -260,6 +260,9 @@ OccupancyGrid generate_rooms(const GridGeometry& geometry, std::uint64_t seed) {
   return grid;
 }
 
+namespace {
+
+// the rooms map's doorways, in the order it cuts them
 std::vector<Doorway> rooms_doorways(const GridGeometry& geometry, std::uint64_t seed) {
   std::vector<Doorway> out;
   if (geometry.cell_count() == 0) return out;
@@ -273,6 +276,8 @@ std::vector<Doorway> rooms_doorways(const GridGeometry& geometry, std::uint64_t 
   }
   return out;
 }
+
+}  // namespace
 
 // ---------------------------------------------------------------------------
 // caves

@@ -30,8 +30,6 @@ namespace swarmex {
 [[nodiscard]] OccupancyGrid generate_square(const GridGeometry& geometry);
 /// An indoor floor plan: rooms of about 2.5-3.5 m joined by ~0.8 m doorways.
 [[nodiscard]] OccupancyGrid generate_rooms(const GridGeometry& geometry, std::uint64_t seed);
-/// The rooms map's doorways, in the order it cuts them.
-[[nodiscard]] std::vector<Doorway> rooms_doorways(const GridGeometry& geometry, std::uint64_t seed);
 /// Clumps of irregular obstacles in an open cave with a boundary wall.
 [[nodiscard]] OccupancyGrid generate_caves(const GridGeometry& geometry, std::uint64_t seed);
 /// An open field with a boundary wall and random round and square obstacles

@@ -112,6 +112,19 @@ TEST_CASE("swarmex run writes an HDF5 file that reads back whole", "[e2e]") {
   CHECK(text.code == 0);
   CHECK_THAT(text.output, Catch::Contains("coverage"));
   CHECK_THAT(text.output, Catch::Contains("passages"));
+
+  // a trial file of an earlier build, without the doorway counts, reads them as 0
+  const std::string old = dir + "/earlier.h5";
+  fs::copy_file(h5, old);
+  {
+    h5::Handle file(H5Fopen(old.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
+    h5::Handle g = h5::open_group(file.id(), "summary");
+    for (const char* a : {"doorways", "door_ticks", "door_stalls", "door_crossings"}) REQUIRE(H5Adelete(g.id(), a) >= 0);
+  }
+  const Outcome earlier = swarmex_cli("info --json " + old);
+  CHECK(earlier.code == 0);
+  CHECK_THAT(earlier.output, Catch::Contains("\"door_ticks\": 0,"));
+  CHECK_THAT(earlier.output, Catch::Contains(digest_in(o.output)));
 }
 
 TEST_CASE("the embedded default runs, and --threads does not change the digest", "[e2e]") {

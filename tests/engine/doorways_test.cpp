@@ -39,13 +39,12 @@ TEST_CASE("a doorway finder gives the nearest opening within the radius", "[door
   CHECK(DoorwayFinder().at(1, 1) == -1);
 }
 
-TEST_CASE("a passage is a move across the doorway's wall line", "[doorways]") {
+TEST_CASE("a doorway's offset is the signed distance from its wall line", "[doorways]") {
   const DoorwayFinder f({{2, 1, 2, 2}, {5, 4, 6, 4}}, 0.5, 10, 10);
-  CHECK(f.crossed(0, 1.99, 1.5, 2.01, 1.5));
-  CHECK(f.crossed(0, 2.01, 1.5, 1.99, 1.6));
-  CHECK_FALSE(f.crossed(0, 2.01, 1.5, 2.3, 1.6));
-  CHECK(f.crossed(1, 5.5, 3.9, 5.5, 4.0));   // onto the line counts as the far side
-  CHECK_FALSE(f.crossed(1, 5.5, 4.0, 5.5, 4.2));
+  CHECK(f.offset(0, 1.9, 1.5) == Approx(0.1));   // left of (2, 1) -> (2, 2)
+  CHECK(f.offset(0, 2.3, 7.0) == Approx(-0.3));  // (the line, not the segment)
+  CHECK(f.offset(1, 5.5, 3.8) == Approx(-0.2));
+  CHECK(f.offset(1, 9.0, 4.0) == 0.0);
 }
 
 TEST_CASE("the rooms generator's doorways are its map's openings", "[doorways][maps]") {
@@ -53,11 +52,10 @@ TEST_CASE("the rooms generator's doorways are its map's openings", "[doorways][m
     for (std::uint64_t seed : {1u, 7u}) {
       INFO(g.width << " x " << g.height << " seed " << seed);
       const OccupancyGrid map = generate_rooms(g, seed);
-      const std::vector<Doorway> doors = rooms_doorways(g, seed);
+      const std::vector<Doorway> doors = map_doorways("rooms", g, seed);
       // a spanning tree over the rooms at least: rooms - 1 doorways
       const int rooms = static_cast<int>(std::lround(g.width_m() / 3.0)) * static_cast<int>(std::lround(g.height_m() / 3.0));
       CHECK(static_cast<int>(doors.size()) >= rooms - 1);
-      CHECK(doors.size() == map_doorways("rooms", g, seed).size());
       for (const Doorway& d : doors) {
         const double len = std::hypot(d.x1 - d.x0, d.y1 - d.y0);
         CHECK(len == Approx(0.8).margin(g.resolution_m));
@@ -128,13 +126,14 @@ TEST_CASE("a trial counts the robot-ticks, stalls and passages at doorways", "[d
   }
 }
 
-TEST_CASE("passages through a line across the world: their parity is each robot's change of side",
+TEST_CASE("passages through a line across the world: each is a change of the side a robot is clear of",
           "[doorways][trial]") {
   // one made-up doorway, the line x = 5 across a 10 m square, with a radius
-  // that takes in every robot: a robot's passages are then its crossings of
-  // x = 5, so their sum has the parity of the robots that end on the other
-  // side from where they started, and is at least what the control steps'
-  // poses show
+  // that takes in every robot: a robot passes when its centre goes from
+  // more than a body radius on one side of x = 5 to more than one on the
+  // other. So the passages' sum has the parity of the robots whose last
+  // side clear of the line differs from their first, and is at least the
+  // number of such changes the control steps' poses show
   World w = prepare_world(parse_scenario("", "test", {"map=square", "robots=30", "time_limit_s=150",
                                                       "stop.when_settled=false", "stop.when_explored=false"}));
   w.doorways = DoorwayFinder({{5, -50, 5, 60}}, 100, 10, 10);
@@ -142,22 +141,27 @@ TEST_CASE("passages through a line across the world: their parity is each robot'
   opt.trace = true;
   const TrialResult r = run_trial(w, 11, opt);
   REQUIRE(r.doorway_counts.size() == 1);
-  const std::int64_t crossings = r.doorway_counts[0].crossings;
-  std::vector<int> side(30, -1), changes(30, 0);
+  const std::int64_t passages = r.doorway_counts[0].crossings;
+  const double band = w.spec.robot_radius_m;
+  auto side_of = [&](double x) { return x - 5 < -band ? 1 : (x - 5 > band ? -1 : 0); };  // (left of the upward line: x < 5)
+  std::vector<int> first(30, 0), last(30, 0);
+  int seen = 0;
   for (std::size_t k = 0; k < r.trace.x.size(); ++k) {
     const int i = r.trace.robot[k];
-    const int now = r.trace.x[k] >= 5 ? 1 : 0;  // (the finder's side: on the line is the far side)
-    if (side[i] >= 0 && now != side[i]) ++changes[i];
-    side[i] = now;
+    const int now = side_of(r.trace.x[k]);
+    if (now == 0) continue;
+    if (last[i] != 0 && now != last[i]) ++seen;
+    if (first[i] == 0) first[i] = now;
+    last[i] = now;
   }
-  int moved = 0, seen = 0;
+  int moved = 0;
   for (int i = 0; i < 30; ++i) {
-    const int start = r.trace.x[i] >= 5 ? 1 : 0;  // (the first rows are tick 0's, one a robot)
-    const int end = r.final_poses[i].x >= 5 ? 1 : 0;
-    moved += start != end;
-    seen += changes[i];
+    const int end = side_of(r.final_poses[i].x);
+    REQUIRE(first[i] != 0);
+    moved += (end != 0 ? end : last[i]) != first[i];
   }
-  CHECK(crossings > 0);
-  CHECK(crossings >= seen);
-  CHECK(crossings % 2 == moved % 2);
+  INFO("passages " << passages << ", seen " << seen << ", robots on the other side " << moved);
+  CHECK(seen > 0);
+  CHECK(passages >= seen);
+  CHECK(passages % 2 == moved % 2);
 }

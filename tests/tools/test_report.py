@@ -61,7 +61,9 @@ def write_study(path, study_text, axes, configs, trials, seconds=61, seed=7):
             g.attrs["seconds"] = np.int64(seconds)
             for k, v in c["axis"].items():
                 g.attrs["axis:" + k] = v
-            g.create_dataset("scenario", data=f'map = "{c["map_label"]}"\ntime_limit_s = {seconds - 1}.0\n', dtype=STR)
+            physics = f'\n[physics]\ntick_s = {c["tick_s"]}\n' if "tick_s" in c else ""
+            g.create_dataset("scenario", data=f'map = "{c["map_label"]}"\ntime_limit_s = {seconds - 1}.0\n' + physics,
+                             dtype=STR)
             g["map"] = maps[c["map_label"]]  # hard link
             done = np.asarray(c["done"], bool)
             level = c.get("level", 0.9)
@@ -560,6 +562,7 @@ class DoorwayStudy(ReportedStudy):
                          axis={"map": f"'{m}'", "robots": str(n)})
                 if m == "rooms":
                     c["doorways"] = 40
+                    c["tick_s"] = 0.1
                 configs.append(c)
         cls.report("doors.h5", text, ["map", "robots"], configs, 10, seconds=41)
         assert cls.proc.returncode == 0, cls.proc.stderr
@@ -572,7 +575,7 @@ class DoorwayStudy(ReportedStudy):
         for r in self.rep["doorways"]:
             cid = r["config"]
             t = self.done(cid, "stop_time_s")
-            dt = 0.05
+            dt = 0.1  # (physics.tick_s of these configurations)
             self.assertEqual(r["n_done"], t.size)
             want = dict(robots_at_doorway=self.done(cid, "door_ticks") * dt / (40 * t),
                         robots_stalled_at_doorway=self.done(cid, "door_stalls") * dt / (40 * t),
@@ -590,7 +593,33 @@ class DoorwayStudy(ReportedStudy):
         r = self.rep["doorways"][1]
         x = r["passages_per_doorway_minute"]
         self.assertIn(f"| {r['label']} | 40 | {r['n_done']} |", self.md)
+        self.assertEqual(r["n_counted"], r["n_done"])
         self.assertIn(f"{x['mean']:.3f} [{x['lo']:.3f}, {x['hi']:.3f}]", self.md)
+
+    def test_trials_without_the_counts_are_left_out(self):
+        # an earlier build's trials, resumed into the file: doorways 0 on rows 0-2
+        import shutil
+        import h5py as h
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "mixed.h5")
+            shutil.copy(self.h5, path)
+            with h.File(path, "r+") as f:
+                for k in ("doorways", "door_ticks", "door_stalls", "door_crossings"):
+                    v = f["configs/002/" + k][:]
+                    v[:3] = 0
+                    f["configs/002/" + k][:] = v
+            p = run_report(path, os.path.join(tmp, "out"))
+            self.assertEqual(p.returncode, 0, p.stderr)
+            with open(os.path.join(tmp, "out", "report.json")) as fh:
+                r = json.load(fh)["doorways"][0]
+            with open(os.path.join(tmp, "out", "report.md")) as fh:
+                md = fh.read()
+        self.assertEqual(r["config"], 2)
+        self.assertEqual(r["n_counted"], r["n_done"] - 3)
+        t = self.done(2, "stop_time_s")[3:]
+        want = self.done(2, "door_crossings")[3:] / (40 * t / 60)
+        self.assertAlmostEqual(r["passages_per_doorway_minute"]["mean"], want.mean(), places=12)
+        self.assertIn(f"| {r['n_counted']} of {r['n_done']} |", md)
 
     def test_no_section_without_doorways(self):
         rep, md = report_of(self, SHARING_TOML, ["map", "sharing"], sharing_configs(), 10, 41)
