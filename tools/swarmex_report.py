@@ -81,6 +81,7 @@ class Config:
     axis_attrs: dict          # "sharing.mode" -> "'range'" (TOML text as stored)
     time_limit_s: float
     tick_s: float = 0.05      # physics.tick_s
+    robots: int = 10          # robots
     data: dict = field(default_factory=dict)   # done rows only
     coverage: Optional[np.ndarray] = None      # [done, seconds]
     n_done: int = 0
@@ -184,12 +185,13 @@ def load_study(path: str) -> Study:
             done = g["done"][:] == 1
             seconds = _i(ga["seconds"]) if "seconds" in ga else int(g["coverage"].shape[1])
             limit = float(seconds - 1)
-            tick = 0.05
+            tick, robots = 0.05, 10
             if "scenario" in g:
                 try:
                     scenario = tomllib.loads(_s(g["scenario"][()]))
                     limit = float(scenario.get("time_limit_s", limit))
                     tick = float(scenario.get("physics", {}).get("tick_s", tick))
+                    robots = int(scenario.get("robots", robots))
                 except (tomllib.TOMLDecodeError, TypeError, ValueError, AttributeError):
                     pass
             c = Config(
@@ -202,6 +204,7 @@ def load_study(path: str) -> Study:
                 axis_attrs={k[5:]: _s(v) for k, v in ga.items() if k.startswith("axis:")},
                 time_limit_s=limit,
                 tick_s=tick,
+                robots=robots,
             )
             for k in FLOAT_FIELDS + INT_FIELDS + ["stop_reason"]:
                 if k in g:
@@ -493,11 +496,11 @@ def doorway_stats(st: Study) -> list:
     """Crowding at the doorways, for every configuration whose map has known
     doorways (the rooms generator's; none in files of earlier builds).
 
-    Per trial, over its simulated time T with D doorways and tick dt: robots
-    at a doorway on average, door_ticks dt / (D T); robots stalled at one,
-    door_stalls dt / (D T); the share of the swarm's stalls that happened at a
+    Per trial, with N robots, simulated time T and tick dt: the share of the
+    robot-time spent at a doorway, door_ticks dt / (N T), and stalled at one,
+    door_stalls dt / (N T); the share of the swarm's stalls that happened at a
     doorway, door_stalls / collisions (trials without stalls left out); and
-    passages a doorway-minute, door_crossings / (D T / 60). Mean and t
+    the passages a robot-minute, door_crossings / (N T / 60). Mean and t
     interval over the trials that have the counts (n_counted of n_done).
     """
     out = []
@@ -508,8 +511,7 @@ def doorway_stats(st: Study) -> list:
         keep = doors > 0  # (trials an earlier build ran, resumed or merged into this file, lack the counts)
         if not keep.any():
             continue
-        d = doors[keep].astype(float)
-        t = c.data["stop_time_s"][keep]
+        robot_s = c.robots * c.data["stop_time_s"][keep]
         coll = c.data["collisions"][keep].astype(float)
         stalls = c.data["door_stalls"][keep].astype(float)
         share = np.where(coll > 0, stalls / np.where(coll > 0, coll, 1.0), np.nan)
@@ -518,12 +520,12 @@ def doorway_stats(st: Study) -> list:
             r = S.mean_ci(x, LEVEL)
             return dict(mean=r.mean, lo=r.lo, hi=r.hi, n=r.n)
 
-        out.append(dict(config=c.id, label=c.label, doorways=int(d[0]), n_done=c.n_done,
-                        n_counted=int(keep.sum()),
-                        robots_at_doorway=ci(c.data["door_ticks"][keep] * c.tick_s / (d * t)),
-                        robots_stalled_at_doorway=ci(stalls * c.tick_s / (d * t)),
-                        stall_share_at_doorways=ci(share),
-                        passages_per_doorway_minute=ci(c.data["door_crossings"][keep] / (d * t / 60.0))))
+        out.append(dict(config=c.id, label=c.label, doorways=int(doors[keep][0]), robots=c.robots,
+                        n_done=c.n_done, n_counted=int(keep.sum()),
+                        time_at_doorways_pct=ci(100.0 * c.data["door_ticks"][keep] * c.tick_s / robot_s),
+                        time_stalled_at_doorways_pct=ci(100.0 * stalls * c.tick_s / robot_s),
+                        stalls_at_doorways_pct=ci(100.0 * share),
+                        passages_per_robot_minute=ci(c.data["door_crossings"][keep] / (robot_s / 60.0))))
     return out
 
 
@@ -1072,22 +1074,21 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT,
         d.h(2, "Doorways")
         d.p("Crowding at the doorways, for the configurations whose map has known doorways (the generated rooms "
             "map). A robot is at a doorway while its centre lies within `metrics.doorway_radius_m` (0.5 m by "
-            "default) of the opening. Per trial, over its simulated time: the **robots at a doorway** and the "
-            "**robots stalled at a doorway** (against a robot or the door's frame), on average over the doorways "
-            "and the time (a queue of 2 robots waiting at every doorway throughout reads 2); the **share of the "
-            "stalls** (collisions) that happened at a doorway; and the **passages** through a doorway a minute, "
-            "either way (a centre that goes from more than a body radius on one side of the wall to more than one "
-            "on the other). Mean [95% CI] over the trials (Student's t); **counted** is the trials that have the "
-            "counts, when trials of an earlier build without them are in the file.")
+            "default) of the opening. Per trial, over its robots and simulated time: the share of the **robot-time "
+            "at a doorway**, and **stalled at a doorway** (against a robot or the door's frame); the share of "
+            "all **stalls** (collisions) that happened at a doorway; and the **passages** through a doorway a "
+            "robot-minute, either way (a centre that goes from more than a body radius on one side of the wall to "
+            "more than one on the other). Mean [95% CI] over the trials (Student's t); **counted** is the trials "
+            "that have the counts, when trials of an earlier build without them are in the file.")
         rows = []
         for r in doorways:
             counted = str(r["n_done"]) if r["n_counted"] == r["n_done"] else f"{r['n_counted']} of {r['n_done']}"
             rows.append([r["label"], r["doorways"], counted] + [
-                fci(r[k]["mean"], r[k]["lo"], r[k]["hi"], 3) for k in
-                ("robots_at_doorway", "robots_stalled_at_doorway", "stall_share_at_doorways",
-                 "passages_per_doorway_minute")])
-        d.table(["configuration", "doorways", "counted", "robots at a doorway", "robots stalled at a doorway",
-                 "share of stalls at doorways", "passages a doorway-minute"], rows,
+                fci(r[k]["mean"], r[k]["lo"], r[k]["hi"], digits) for k, digits in
+                (("time_at_doorways_pct", 2), ("time_stalled_at_doorways_pct", 2), ("stalls_at_doorways_pct", 1),
+                 ("passages_per_robot_minute", 3))])
+        d.table(["configuration", "doorways", "counted", "robot-time at doorways (%)",
+                 "robot-time stalled at doorways (%)", "stalls at doorways (%)", "passages a robot-minute"], rows,
                 ["l", "r", "r", "r", "r", "r", "r"])
 
     d.h(2, "Comparisons", anchor="comparisons")

@@ -61,9 +61,10 @@ def write_study(path, study_text, axes, configs, trials, seconds=61, seed=7):
             g.attrs["seconds"] = np.int64(seconds)
             for k, v in c["axis"].items():
                 g.attrs["axis:" + k] = v
+            robots = f'robots = {c["robots"]}\n' if "robots" in c else ""
             physics = f'\n[physics]\ntick_s = {c["tick_s"]}\n' if "tick_s" in c else ""
-            g.create_dataset("scenario", data=f'map = "{c["map_label"]}"\ntime_limit_s = {seconds - 1}.0\n' + physics,
-                             dtype=STR)
+            g.create_dataset("scenario", data=f'map = "{c["map_label"]}"\ntime_limit_s = {seconds - 1}.0\n' + robots +
+                             physics, dtype=STR)
             g["map"] = maps[c["map_label"]]  # hard link
             done = np.asarray(c["done"], bool)
             level = c.get("level", 0.9)
@@ -563,6 +564,7 @@ class DoorwayStudy(ReportedStudy):
                 if m == "rooms":
                     c["doorways"] = 40
                     c["tick_s"] = 0.1
+                    c["robots"] = n
                 configs.append(c)
         cls.report("doors.h5", text, ["map", "robots"], configs, 10, seconds=41)
         assert cls.proc.returncode == 0, cls.proc.stderr
@@ -574,13 +576,15 @@ class DoorwayStudy(ReportedStudy):
     def test_numbers_from_the_done_trials(self):
         for r in self.rep["doorways"]:
             cid = r["config"]
-            t = self.done(cid, "stop_time_s")
+            n = {2: 10, 3: 100}[cid]
+            self.assertEqual(r["robots"], n)
+            t = n * self.done(cid, "stop_time_s")  # robot-seconds
             dt = 0.1  # (physics.tick_s of these configurations)
             self.assertEqual(r["n_done"], t.size)
-            want = dict(robots_at_doorway=self.done(cid, "door_ticks") * dt / (40 * t),
-                        robots_stalled_at_doorway=self.done(cid, "door_stalls") * dt / (40 * t),
-                        stall_share_at_doorways=self.done(cid, "door_stalls") / self.done(cid, "collisions"),
-                        passages_per_doorway_minute=self.done(cid, "door_crossings") / (40 * t / 60))
+            want = dict(time_at_doorways_pct=100 * self.done(cid, "door_ticks") * dt / t,
+                        time_stalled_at_doorways_pct=100 * self.done(cid, "door_stalls") * dt / t,
+                        stalls_at_doorways_pct=100 * self.done(cid, "door_stalls") / self.done(cid, "collisions"),
+                        passages_per_robot_minute=self.done(cid, "door_crossings") / (t / 60))
             for k, v in want.items():
                 got = r[k]
                 self.assertEqual(got["n"], v.size, k)
@@ -591,7 +595,7 @@ class DoorwayStudy(ReportedStudy):
     def test_markdown(self):
         self.assertIn("## Doorways", self.md)
         r = self.rep["doorways"][1]
-        x = r["passages_per_doorway_minute"]
+        x = r["passages_per_robot_minute"]
         self.assertIn(f"| {r['label']} | 40 | {r['n_done']} |", self.md)
         self.assertEqual(r["n_counted"], r["n_done"])
         self.assertIn(f"{x['mean']:.3f} [{x['lo']:.3f}, {x['hi']:.3f}]", self.md)
@@ -616,9 +620,9 @@ class DoorwayStudy(ReportedStudy):
                 md = fh.read()
         self.assertEqual(r["config"], 2)
         self.assertEqual(r["n_counted"], r["n_done"] - 3)
-        t = self.done(2, "stop_time_s")[3:]
-        want = self.done(2, "door_crossings")[3:] / (40 * t / 60)
-        self.assertAlmostEqual(r["passages_per_doorway_minute"]["mean"], want.mean(), places=12)
+        t = 10 * self.done(2, "stop_time_s")[3:]
+        want = self.done(2, "door_crossings")[3:] / (t / 60)
+        self.assertAlmostEqual(r["passages_per_robot_minute"]["mean"], want.mean(), places=12)
         self.assertIn(f"| {r['n_counted']} of {r['n_done']} |", md)
 
     def test_no_section_without_doorways(self):
