@@ -9,38 +9,58 @@ namespace swarmex {
 DoorwayFinder::DoorwayFinder(std::vector<Doorway> doors, double radius_m, double world_w_m,
                              double world_h_m)
     : doors_(std::move(doors)), radius_(radius_m) {
-  std::vector<double> mx, my;
-  double half = 0;
-  for (const Doorway& d : doors_) {
-    mx.push_back(0.5 * (d.x0 + d.x1));
-    my.push_back(0.5 * (d.y0 + d.y1));
-    half = std::max(half, 0.5 * std::hypot(d.x1 - d.x0, d.y1 - d.y0));
+  if (doors_.empty()) return;
+  // square cells of at least kCellM, at most kMaxCells across; each lists
+  // the doorways whose opening, grown by the radius, overlaps it
+  cell_ = std::max({kCellM, world_w_m / kMaxCells, world_h_m / kMaxCells});
+  nx_ = std::max(1, static_cast<int>(std::ceil(world_w_m / cell_)));
+  ny_ = std::max(1, static_cast<int>(std::ceil(world_h_m / cell_)));
+  std::vector<std::vector<std::int32_t>> lists(static_cast<std::size_t>(nx_) * ny_);
+  for (std::size_t d = 0; d < doors_.size(); ++d) {
+    const Doorway& o = doors_[d];
+    const int x0 = cell_x(std::min(o.x0, o.x1) - radius_), x1 = cell_x(std::max(o.x0, o.x1) + radius_);
+    const int y0 = cell_y(std::min(o.y0, o.y1) - radius_), y1 = cell_y(std::max(o.y0, o.y1) + radius_);
+    for (int cy = y0; cy <= y1; ++cy) {
+      for (int cx = x0; cx <= x1; ++cx) lists[static_cast<std::size_t>(cy) * nx_ + cx].push_back(static_cast<std::int32_t>(d));
+    }
   }
-  reach_ = radius_ + half;
-  index_.build(mx.data(), my.data(), static_cast<int>(doors_.size()), std::max(reach_, 0.1),
-               world_w_m, world_h_m);
+  start_.reserve(lists.size() + 1);
+  start_.push_back(0);
+  for (const auto& l : lists) {
+    ids_.insert(ids_.end(), l.begin(), l.end());
+    start_.push_back(static_cast<std::int32_t>(ids_.size()));
+  }
 }
 
-double DoorwayFinder::distance(int d, double x, double y) const {
+int DoorwayFinder::cell_x(double x) const { return std::clamp(static_cast<int>(std::floor(x / cell_)), 0, nx_ - 1); }
+int DoorwayFinder::cell_y(double y) const { return std::clamp(static_cast<int>(std::floor(y / cell_)), 0, ny_ - 1); }
+
+double DoorwayFinder::distance2(int d, double x, double y) const {
   const Doorway& o = doors_[d];
   const double ux = o.x1 - o.x0;
   const double uy = o.y1 - o.y0;
   const double len2 = ux * ux + uy * uy;
   const double t = len2 > 0 ? std::clamp(((x - o.x0) * ux + (y - o.y0) * uy) / len2, 0.0, 1.0) : 0.0;
-  return std::hypot(x - (o.x0 + t * ux), y - (o.y0 + t * uy));
+  const double dx = x - (o.x0 + t * ux);
+  const double dy = y - (o.y0 + t * uy);
+  return dx * dx + dy * dy;
 }
+
+double DoorwayFinder::distance(int d, double x, double y) const { return std::sqrt(distance2(d, x, y)); }
 
 int DoorwayFinder::at(double x, double y) const {
   if (doors_.empty()) return -1;
+  const std::size_t c = static_cast<std::size_t>(cell_y(y)) * nx_ + cell_x(x);
   int best = -1;
-  double best_d = radius_;
-  index_.for_each_candidate(x, y, reach_, [&](int d) {
-    const double dist = distance(d, x, y);
-    if (dist < best_d || (dist == best_d && (best < 0 || d < best))) {
+  double best_d2 = radius_ * radius_;
+  for (std::int32_t k = start_[c]; k < start_[c + 1]; ++k) {  // (ascending ids: the first of equals stays)
+    const int d = ids_[k];
+    const double d2 = distance2(d, x, y);
+    if (d2 < best_d2 || (d2 == best_d2 && best < 0)) {
       best = d;
-      best_d = dist;
+      best_d2 = d2;
     }
-  });
+  }
   return best;
 }
 

@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/spatial_index.h"
 
 namespace swarmex {
 
@@ -49,10 +48,21 @@ class DoorwayFinder {
   [[nodiscard]] double distance(int d, double x, double y) const;
 
  private:
+  [[nodiscard]] double distance2(int d, double x, double y) const;  // distance() squared
+  // the cell of a coordinate, clamped to the grid
+  [[nodiscard]] int cell_x(double x) const;
+  [[nodiscard]] int cell_y(double y) const;
+
+  static constexpr double kCellM = 0.5;
+  static constexpr int kMaxCells = 4096;
+
   std::vector<Doorway> doors_;
   double radius_ = 0;
-  double reach_ = 0;  // radius plus the longest half opening: a query's candidate square
-  SpatialIndex index_;  // over the openings' midpoints
+  // a grid of cells over the world, each listing (ascending) the doorways
+  // within the radius of some point of it: ids_[start_[c] .. start_[c + 1])
+  double cell_ = 1;
+  int nx_ = 1, ny_ = 1;
+  std::vector<std::int32_t> start_, ids_;
 };
 
 }  // namespace swarmex

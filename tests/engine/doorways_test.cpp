@@ -37,6 +37,19 @@ TEST_CASE("a doorway finder gives the nearest opening within the radius", "[door
     REQUIRE(f.at(x, y) == best);
   }
   CHECK(DoorwayFinder().at(1, 1) == -1);
+  // a world so large that its cells grow past 1 m, and points outside it
+  const DoorwayFinder big({{2, 1, 2, 2}, {4000, 4000, 4001, 4000}}, 1.5, 5000, 5000);
+  std::uniform_real_distribution<double> near(-3, 3);
+  for (int k = 0; k < 20000; ++k) {
+    const double x = (k % 2 ? 4000.5 : 2) + near(rng), y = (k % 2 ? 4000 : 1.5) + near(rng);
+    int best = -1;
+    for (int d = 0; d < 2; ++d) {
+      if (big.distance(d, x, y) <= 1.5) best = d;
+    }
+    REQUIRE(big.at(x, y) == best);
+  }
+  CHECK(big.at(0.6, 1.5) == 0);
+  CHECK(big.at(-2.0, 1.5) == -1);
 }
 
 TEST_CASE("a doorway's offset is the signed distance from its wall line", "[doorways]") {
