@@ -10,25 +10,28 @@ DoorwayFinder::DoorwayFinder(std::vector<Doorway> doors, double radius_m, double
                              double world_h_m)
     : doors_(std::move(doors)), radius_(radius_m) {
   if (doors_.empty()) return;
-  // square cells of at least kCellM, at most kMaxCells across; each lists
+  // square cells of at least kCellM, at most kMaxCells of them; each lists
   // the doorways whose opening, grown by the radius, overlaps it
-  cell_ = std::max({kCellM, world_w_m / kMaxCells, world_h_m / kMaxCells});
+  cell_ = std::max(kCellM, std::sqrt(world_w_m * world_h_m / kMaxCells));
   nx_ = std::max(1, static_cast<int>(std::ceil(world_w_m / cell_)));
   ny_ = std::max(1, static_cast<int>(std::ceil(world_h_m / cell_)));
-  std::vector<std::vector<std::int32_t>> lists(static_cast<std::size_t>(nx_) * ny_);
-  for (std::size_t d = 0; d < doors_.size(); ++d) {
-    const Doorway& o = doors_[d];
+  // the cells a doorway's grown opening overlaps, each in turn
+  auto for_each_cell = [&](const Doorway& o, auto&& f) {
     const int x0 = cell_x(std::min(o.x0, o.x1) - radius_), x1 = cell_x(std::max(o.x0, o.x1) + radius_);
     const int y0 = cell_y(std::min(o.y0, o.y1) - radius_), y1 = cell_y(std::max(o.y0, o.y1) + radius_);
     for (int cy = y0; cy <= y1; ++cy) {
-      for (int cx = x0; cx <= x1; ++cx) lists[static_cast<std::size_t>(cy) * nx_ + cx].push_back(static_cast<std::int32_t>(d));
+      for (int cx = x0; cx <= x1; ++cx) f(static_cast<std::size_t>(cy) * nx_ + cx);
     }
-  }
-  start_.reserve(lists.size() + 1);
-  start_.push_back(0);
-  for (const auto& l : lists) {
-    ids_.insert(ids_.end(), l.begin(), l.end());
-    start_.push_back(static_cast<std::int32_t>(ids_.size()));
+  };
+  // a counting sort: each cell's count, their offsets, then the ids in
+  // doorway order (so ascending within a cell)
+  start_.assign(static_cast<std::size_t>(nx_) * ny_ + 1, 0);
+  for (const Doorway& o : doors_) for_each_cell(o, [&](std::size_t c) { ++start_[c + 1]; });
+  for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+  ids_.resize(static_cast<std::size_t>(start_.back()));
+  std::vector<std::int64_t> next(start_.begin(), start_.end() - 1);
+  for (std::size_t d = 0; d < doors_.size(); ++d) {
+    for_each_cell(doors_[d], [&](std::size_t c) { ids_[static_cast<std::size_t>(next[c]++)] = static_cast<std::int32_t>(d); });
   }
 }
 
@@ -53,7 +56,7 @@ int DoorwayFinder::at(double x, double y) const {
   const std::size_t c = static_cast<std::size_t>(cell_y(y)) * nx_ + cell_x(x);
   int best = -1;
   double best_d2 = radius_ * radius_;
-  for (std::int32_t k = start_[c]; k < start_[c + 1]; ++k) {  // (ascending ids: the first of equals stays)
+  for (std::int64_t k = start_[c]; k < start_[c + 1]; ++k) {  // (ascending ids: the first of equals stays)
     const int d = ids_[k];
     const double d2 = distance2(d, x, y);
     if (d2 < best_d2 || (d2 == best_d2 && best < 0)) {

@@ -54,7 +54,7 @@ class DoorwayFinder {
   [[nodiscard]] int cell_y(double y) const;
 
   static constexpr double kCellM = 0.5;
-  static constexpr int kMaxCells = 4096;
+  static constexpr double kMaxCells = 1 << 20;
 
   std::vector<Doorway> doors_;
   double radius_ = 0;
@@ -62,7 +62,8 @@ class DoorwayFinder {
   // within the radius of some point of it: ids_[start_[c] .. start_[c + 1])
   double cell_ = 1;
   int nx_ = 1, ny_ = 1;
-  std::vector<std::int32_t> start_, ids_;
+  std::vector<std::int64_t> start_;
+  std::vector<std::int32_t> ids_;
 };
 
 }  // namespace swarmex

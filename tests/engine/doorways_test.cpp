@@ -37,7 +37,7 @@ TEST_CASE("a doorway finder gives the nearest opening within the radius", "[door
     REQUIRE(f.at(x, y) == best);
   }
   CHECK(DoorwayFinder().at(1, 1) == -1);
-  // a world so large that its cells grow past 1 m, and points outside it
+  // a world so large that its cells grow to 5 m, and points outside it
   const DoorwayFinder big({{2, 1, 2, 2}, {4000, 4000, 4001, 4000}}, 1.5, 5000, 5000);
   std::uniform_real_distribution<double> near(-3, 3);
   for (int k = 0; k < 20000; ++k) {
