@@ -10,9 +10,10 @@ DoorwayFinder::DoorwayFinder(std::vector<Doorway> doors, double radius_m, double
                              double world_h_m)
     : doors_(std::move(doors)), radius_(radius_m) {
   if (doors_.empty()) return;
-  // square cells of at least kCellM, at most kMaxCells of them; each lists
-  // the doorways whose opening, grown by the radius, overlaps it
-  cell_ = std::max(kCellM, std::sqrt(world_w_m * world_h_m / kMaxCells));
+  // square cells of at least kCellM and the radius (so a doorway lists in
+  // a few cells), at most kMaxCells of them; each lists the doorways whose
+  // opening, grown by the radius, overlaps it
+  cell_ = std::max({kCellM, radius_, std::sqrt(world_w_m * world_h_m / kMaxCells)});
   nx_ = std::max(1, static_cast<int>(std::ceil(world_w_m / cell_)));
   ny_ = std::max(1, static_cast<int>(std::ceil(world_h_m / cell_)));
   // the cells a doorway's grown opening overlaps, each in turn
