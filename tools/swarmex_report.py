@@ -668,10 +668,25 @@ def coverage_figure(st: Study, map_label: str, members: list, outdir: str, stem:
     return _save(fig, outdir, f"coverage_{stem}")
 
 
+def _two_panels_with_legend(entries: int):
+    """A figure of two panels side by side over a strip that holds their legend
+    (long group names do not fit inside a panel)."""
+    plt = _mpl()
+    fig, axes = plt.subplot_mosaic([["a", "b"], ["legend", "legend"]], figsize=(7.6, 3.4 + 0.2 * entries),
+                                   layout="constrained",
+                                   gridspec_kw=dict(height_ratios=[3.4, 0.2 * entries + 0.1]))
+    axes["legend"].axis("off")
+    return fig, axes["a"], axes["b"], axes["legend"]
+
+
+def _legend_into(strip, ax) -> None:
+    handles, labels = ax.get_legend_handles_labels()
+    strip.legend(handles, labels, loc="center", fontsize=7, frameon=False)
+
+
 def size_figure(scaling: list, outdir: str) -> dict:
     """rate40 and collisions per robot-second against swarm size, one line per group."""
-    plt = _mpl()
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(7.6, 3.6), layout="constrained")
+    fig, ax, bx, strip = _two_panels_with_legend(len(scaling) + 1)
     for k, g in enumerate(scaling):
         rows = [r for r in g["rows"] if r["n_done"] > 0]
         n = np.array([r["robots"] for r in rows], float)
@@ -697,8 +712,41 @@ def size_figure(scaling: list, outdir: str) -> dict:
     bx.set_xlabel("robots")
     bx.set_ylabel("collisions per robot-second")
     bx.set_ylim(bottom=0)
-    ax.legend(loc="upper left", fontsize=8)
+    _legend_into(strip, ax)
     return _save(fig, outdir, "swarm_size")
+
+
+def doorway_figure(st: Study, doorways: list, outdir: str) -> Optional[dict]:
+    """Passages a robot-minute and robot-time stalled at doorways against swarm
+    size, one line per group of configurations that differ only in robots
+    (None without a robots axis or two sizes with counts in a group)."""
+    if "robots" not in st.axes:
+        return None
+    by_id = {r["config"]: r for r in doorways}
+    groups = []
+    for fixed, members in axis_groups(st, "robots")[1]:
+        rows = sorted((by_id[c.id] for c in members if c.id in by_id), key=lambda r: (r["robots"], r["config"]))
+        if len({r["robots"] for r in rows}) >= 2:
+            groups.append((fixed, rows))
+    if not groups:
+        return None
+    fig, ax, bx, strip = _two_panels_with_legend(len(groups))
+    for k, (fixed, rows) in enumerate(groups):
+        n = np.array([r["robots"] for r in rows], float)
+        style = dict(color=_colour(k), marker=MARKERS[k % len(MARKERS)], linestyle=DASHES[k % len(DASHES)],
+                     capsize=2.5, label="every configuration" if fixed == "-" else fixed)
+        for axis, key in ((ax, "passages_per_robot_minute"), (bx, "time_stalled_at_doorways_pct")):
+            m = np.array([r[key]["mean"] for r in rows], float)
+            err = np.vstack([np.nan_to_num(m - np.array([r[key]["lo"] for r in rows], float)),
+                             np.nan_to_num(np.array([r[key]["hi"] for r in rows], float) - m)])
+            axis.errorbar(n, m, yerr=err, **style)
+    for axis, label in ((ax, "passages a robot-minute"), (bx, "robot-time stalled at doorways (%)")):
+        axis.set_xscale("log")
+        axis.set_xlabel("robots")
+        axis.set_ylabel(label)
+        axis.set_ylim(bottom=0)
+    _legend_into(strip, ax)
+    return _save(fig, outdir, "doorways")
 
 
 def _legend_name(st: Study, c: Config) -> str:
@@ -1090,6 +1138,12 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT,
         d.table(["configuration", "doorways", "counted", "robot-time at doorways (%)",
                  "robot-time stalled at doorways (%)", "stalls at doorways (%)", "passages a robot-minute"], rows,
                 ["l", "r", "r", "r", "r", "r", "r"])
+        f = doorway_figure(st, doorways, outdir)
+        if f is not None:
+            figures.append(dict(kind="doorways", png=f["png"], svg=f["svg"]))
+            d.fig(f, "passages through a doorway a robot-minute and robot-time stalled at doorways (%) against "
+                     "robots (log scale), mean and 95% CI, one line per group of configurations that differ only "
+                     "in robots")
 
     d.h(2, "Comparisons", anchor="comparisons")
     d.p("For each swept axis, every pair of configurations that differ only on that axis, all other axes "

@@ -625,6 +625,13 @@ class DoorwayStudy(ReportedStudy):
         self.assertAlmostEqual(r["passages_per_robot_minute"]["mean"], want.mean(), places=12)
         self.assertIn(f"| {r['n_counted']} of {r['n_done']} |", md)
 
+    def test_figure(self):
+        fig = [f for f in self.rep["figures"] if f["kind"] == "doorways"]
+        self.assertEqual(len(fig), 1)  # (one group, rooms: caves has no counts)
+        with open(os.path.join(self.out, fig[0]["png"]), "rb") as fh:
+            self.assertEqual(fh.read(8), b"\x89PNG\r\n\x1a\n")
+        self.assertIn(fig[0]["png"], self.md)
+
     def test_no_section_without_doorways(self):
         rep, md = report_of(self, SHARING_TOML, ["map", "sharing"], sharing_configs(), 10, 41)
         self.assertEqual(rep["doorways"], [])
