@@ -623,7 +623,9 @@ def coverage_figure(st: Study, map_label: str, members: list, outdir: str, stem:
     longest = max(len(n) for n in names.values()) + 14
     ncol = 2 if len(members) > 3 and longest <= 44 else 1
     rows = -(-len(members) // ncol)
-    fig, ax = plt.subplots(figsize=(7.0, 3.9 + 0.2 * rows), layout="constrained")
+    # (wide enough for the legend's longest line, about 0.08 in a character)
+    width = max(7.0, 0.08 * longest * ncol + 1.0)
+    fig, ax = plt.subplots(figsize=(width, 3.9 + 0.2 * rows), layout="constrained")
     styles = _styles(st, members)
     curves = []
     tmax = 0
@@ -785,7 +787,9 @@ def distribution_figure(st: Study, map_label: str, members: list, outdir: str, s
     """Horizontal box plots of t90 (reached trials) and final coverage, one row per configuration."""
     plt = _mpl()
     k = len(members)
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(7.0, 1.3 + 0.5 * k), sharey=True, layout="constrained")
+    # (wide enough for the longest configuration name beside the rows)
+    width = max(7.0, 5.0 + 0.075 * max(len(c.short) for c in members))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(width, 1.3 + 0.5 * k), sharey=True, layout="constrained")
     pos = np.arange(k)[::-1] + 1.0   # first configuration on top
     box = dict(vert=False, widths=0.6, patch_artist=True, showmeans=True,
                medianprops=dict(color="black", linewidth=1.6),
