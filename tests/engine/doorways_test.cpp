@@ -50,6 +50,13 @@ TEST_CASE("a doorway finder gives the nearest opening within the radius", "[door
   }
   CHECK(big.at(0.6, 1.5) == 0);
   CHECK(big.at(-2.0, 1.5) == -1);
+  // a radius as large as the world: cells as large, so each doorway is
+  // listed in a few (a 0.5 m grid would list each in 360,000)
+  std::vector<Doorway> many;
+  for (int k = 0; k < 1000; ++k) many.push_back({0.3 * k, 10, 0.3 * k, 10.8});
+  const DoorwayFinder wide(many, 300, 300, 300);
+  CHECK(wide.at(150, 150) == 500);
+  CHECK(wide.at(0, 0) == 0);
 }
 
 TEST_CASE("a doorway's offset is the signed distance from its wall line", "[doorways]") {
