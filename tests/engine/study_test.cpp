@@ -36,6 +36,35 @@ InputError study_error(const std::string& text) {
   return test::input_error_of([&] { (void)parse_study(text, "st.toml", ""); });
 }
 
+std::string file_bytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+// where a journal's first frame (the plan) starts: past the magic line
+std::size_t first_frame(const std::string& bytes) { return bytes.find('\n') + 1; }
+
+// the length of the payload of the journal frame that starts at `at`
+std::uint32_t frame_length(const std::string& bytes, std::size_t at) {
+  std::uint32_t len;
+  std::memcpy(&len, bytes.data() + at + 4, 4);
+  return len;
+}
+
+// rewrites the journal at `path` as an earlier build would have written it:
+// the frame that starts at `at` without the last `cut` bytes of its payload
+// (its length and checksum redone), and nothing after it
+void shorten_frame(const std::string& path, std::size_t at, std::uint32_t cut) {
+  const std::string bytes = file_bytes(path);
+  const std::uint32_t len = frame_length(bytes, at) - cut;
+  std::string old = bytes.substr(0, at + 16 + len);
+  std::memcpy(old.data() + at + 4, &len, 4);
+  const std::uint64_t sum = XXH3_64bits(old.data() + at + 16, len);
+  std::memcpy(old.data() + at + 8, &sum, 8);
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  f << old;
+}
+
 }  // namespace
 
 TEST_CASE("axes expand in file order, the last axis fastest", "[study]") {
@@ -189,26 +218,10 @@ TEST_CASE("the journal keeps each configuration's map directory, and reads journ
   text = "not = [toml";
   CHECK_FALSE(plan.same_study(earlier));
   // a journal of an earlier engine: the plan frame without the trailing
-  // directories (each a 64-bit length and its bytes), checksum redone
-  std::string bytes;
-  {
-    std::ifstream f(path, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-  }
-  const std::size_t head = bytes.find('\n') + 1;  // past the magic line
-  std::uint32_t len;
-  std::memcpy(&len, bytes.data() + head + 4, 4);
+  // directories (each a 64-bit length and its bytes)
   std::size_t trailing = 0;
   for (const PlannedConfig& pc : plan.configs) trailing += 8 + pc.base_dir.size();
-  const std::uint32_t old_len = len - static_cast<std::uint32_t>(trailing);
-  std::string old = bytes.substr(0, head + 16 + old_len);
-  std::memcpy(old.data() + head + 4, &old_len, 4);
-  const std::uint64_t sum = XXH3_64bits(old.data() + head + 16, old_len);
-  std::memcpy(old.data() + head + 8, &sum, 8);
-  {
-    std::ofstream f(path, std::ios::binary | std::ios::trunc);
-    f << old;
-  }
+  shorten_frame(path, first_frame(file_bytes(path)), static_cast<std::uint32_t>(trailing));
   read = read_journal(path);
   REQUIRE(read);
   CHECK(read->plan.same_study(plan));
@@ -304,29 +317,12 @@ TEST_CASE("the journal keeps the later counts, and reads records of earlier buil
   CHECK(read->records[0].summary.doorways == 7);
   CHECK(read->records[0].summary.door_stalls == 2);
   CHECK(read->records[0].summary.door_crossings == 5);
-  // the record as an earlier build wrote it: without the trailing counts,
-  // its length and checksum redone
-  std::string bytes;
-  {
-    std::ifstream f(path, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-  }
-  const std::size_t head = bytes.find('\n') + 1;
-  std::uint32_t plan_len, len;
-  std::memcpy(&plan_len, bytes.data() + head + 4, 4);
-  const std::size_t rec = head + 16 + plan_len;
-  std::memcpy(&len, bytes.data() + rec + 4, 4);
-  const auto later = static_cast<std::uint32_t>(8 * (std::size(kSummaryCounts) - kFirstLaterCount));
-  REQUIRE(rec + 16 + len == bytes.size());
-  const std::uint32_t old_len = len - later;
-  std::string old = bytes.substr(0, rec + 16 + old_len);
-  std::memcpy(old.data() + rec + 4, &old_len, 4);
-  const std::uint64_t sum = XXH3_64bits(old.data() + rec + 16, old_len);
-  std::memcpy(old.data() + rec + 8, &sum, 8);
-  {
-    std::ofstream f(path, std::ios::binary | std::ios::trunc);
-    f << old;
-  }
+  // the record as an earlier build wrote it: without the trailing counts
+  const std::string bytes = file_bytes(path);
+  const std::size_t head = first_frame(bytes);
+  const std::size_t rec = head + 16 + frame_length(bytes, head);
+  REQUIRE(rec + 16 + frame_length(bytes, rec) == bytes.size());
+  shorten_frame(path, rec, static_cast<std::uint32_t>(8 * (std::size(kSummaryCounts) - kFirstLaterCount)));
   read = read_journal(path);
   REQUIRE(read);
   REQUIRE(read->records.size() == 1);
