@@ -3,6 +3,7 @@
 #include <xxhash.h>
 
 #include <algorithm>
+#include <functional>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -605,10 +606,17 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   }
   // (the doorway counts are observations of the poses, not state: not in the digest)
   sum.doorways = static_cast<std::int64_t>(doors.doors().size());
+  std::vector<std::int64_t> passages;
   for (const DoorwayCount& c : result.doorway_counts) {
     sum.door_ticks += c.ticks;
     sum.door_stalls += c.stalls;
     sum.door_crossings += c.crossings;
+    if (c.crossings > 0) passages.push_back(c.crossings);
+  }
+  sum.doorways_passed = static_cast<std::int64_t>(passages.size());
+  std::sort(passages.begin(), passages.end(), std::greater<>());
+  for (std::int64_t carried = 0; 2 * carried < sum.door_crossings; ++sum.doorways_half) {
+    carried += passages[static_cast<std::size_t>(sum.doorways_half)];
   }
   const std::int64_t totals[] = {sum.messages, sum.bytes};
   XXH3_64bits_update(h, totals, sizeof totals);

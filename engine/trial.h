@@ -57,6 +57,8 @@ struct TrialSummary {
   std::int64_t door_ticks = 0;      ///< robot-ticks at a doorway (DoorwayCount, summed)
   std::int64_t door_stalls = 0;     ///< of those, ticks stalled
   std::int64_t door_crossings = 0;  ///< passages through a doorway
+  std::int64_t doorways_passed = 0;  ///< doorways with at least one passage
+  std::int64_t doorways_half = 0;    ///< the fewest doorways that carry half the passages (0: none)
   std::uint64_t digest = 0;
 };
 
@@ -83,7 +85,8 @@ inline constexpr SummaryCount kSummaryCounts[] = {
     // a record's coverage and reads them where a record has them, and a trial
     // or study file without them reads 0
     {"doorways", &TrialSummary::doorways},           {"door_ticks", &TrialSummary::door_ticks},
-    {"door_stalls", &TrialSummary::door_stalls},     {"door_crossings", &TrialSummary::door_crossings}};
+    {"door_stalls", &TrialSummary::door_stalls},     {"door_crossings", &TrialSummary::door_crossings},
+    {"doorways_passed", &TrialSummary::doorways_passed}, {"doorways_half", &TrialSummary::doorways_half}};
 /// kSummaryCounts[k] for k at or past this came later (see above).
 inline constexpr std::size_t kFirstLaterCount = 5;
 

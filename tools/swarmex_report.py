@@ -132,7 +132,7 @@ def _toml_plain(text: str) -> str:
 
 FLOAT_FIELDS = ["final_coverage", "t50_s", "t90_s", "t99_s", "rate40", "settle_time_s", "stop_time_s"]
 INT_FIELDS = ["collisions", "bumps", "control_steps", "messages", "bytes",
-              "doorways", "door_ticks", "door_stalls", "door_crossings"]
+              "doorways", "door_ticks", "door_stalls", "door_crossings", "doorways_passed", "doorways_half"]
 REQUIRED = ["done", "final_coverage", "t90_s", "rate40", "settle_time_s", "stop_reason", "coverage"]
 
 
@@ -500,8 +500,10 @@ def doorway_stats(st: Study) -> list:
     robot-time spent at a doorway, door_ticks dt / (N T), and stalled at one,
     door_stalls dt / (N T); the share of the swarm's stalls that happened at a
     doorway, door_stalls / collisions (trials without stalls left out); and
-    the passages a robot-minute, door_crossings / (N T / 60). Mean and t
-    interval over the trials that have the counts (n_counted of n_done).
+    the passages a robot-minute, door_crossings / (N T / 60); the doorways
+    passed, and the fewest doorways that carry half the passages (over the
+    trials that have these two counts). Mean and t interval over the trials
+    that have the counts (n_counted of n_done).
     """
     out = []
     for c in st.configs:
@@ -520,12 +522,16 @@ def doorway_stats(st: Study) -> list:
             r = S.mean_ci(x, LEVEL)
             return dict(mean=r.mean, lo=r.lo, hi=r.hi, n=r.n)
 
+        # (a trial with passages but no doorway passed predates those two counts)
+        spread = keep & ~((c.data["door_crossings"] > 0) & (c.data.get("doorways_passed", 0 * doors) == 0))
         out.append(dict(config=c.id, label=c.label, doorways=int(doors[keep][0]), robots=c.robots,
                         n_done=c.n_done, n_counted=int(keep.sum()),
                         time_at_doorways_pct=ci(100.0 * c.data["door_ticks"][keep] * c.tick_s / robot_s),
                         time_stalled_at_doorways_pct=ci(100.0 * stalls * c.tick_s / robot_s),
                         stalls_at_doorways_pct=ci(100.0 * share),
-                        passages_per_robot_minute=ci(c.data["door_crossings"][keep] / (robot_s / 60.0))))
+                        passages_per_robot_minute=ci(c.data["door_crossings"][keep] / (robot_s / 60.0)),
+                        doorways_passed=ci(c.data["doorways_passed"][spread] if spread.any() else []),
+                        doorways_half=ci(c.data["doorways_half"][spread] if spread.any() else [])))
     return out
 
 
@@ -1130,7 +1136,9 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT,
             "at a doorway**, and **stalled at a doorway** (against a robot or the door's frame); the share of "
             "all **stalls** (collisions) that happened at a doorway; and the **passages** through a doorway a "
             "robot-minute, either way (a centre that goes from more than a body radius on one side of the wall to "
-            "more than one on the other). Mean [95% CI] over the trials (Student's t); **counted** is the trials "
+            "more than one on the other); the **doorways passed** (at least once) and the fewest doorways that "
+            "**carry half the passages** (small when the traffic crowds through a few). Mean [95% CI] over the "
+            "trials (Student's t); **counted** is the trials "
             "that have the counts, when trials of an earlier build without them are in the file.")
         rows = []
         for r in doorways:
@@ -1138,10 +1146,11 @@ def build(st: Study, outdir: str, note: Optional[str], n_boot: int = N_BOOT,
             rows.append([r["label"], r["doorways"], counted] + [
                 fci(r[k]["mean"], r[k]["lo"], r[k]["hi"], digits) for k, digits in
                 (("time_at_doorways_pct", 2), ("time_stalled_at_doorways_pct", 2), ("stalls_at_doorways_pct", 1),
-                 ("passages_per_robot_minute", 3))])
+                 ("passages_per_robot_minute", 3), ("doorways_passed", 1), ("doorways_half", 1))])
         d.table(["configuration", "doorways", "counted", "robot-time at doorways (%)",
-                 "robot-time stalled at doorways (%)", "stalls at doorways (%)", "passages a robot-minute"], rows,
-                ["l", "r", "r", "r", "r", "r", "r"])
+                 "robot-time stalled at doorways (%)", "stalls at doorways (%)", "passages a robot-minute",
+                 "doorways passed", "doorways carrying half the passages"], rows,
+                ["l", "r", "r", "r", "r", "r", "r", "r", "r"])
         f = doorway_figure(st, doorways, outdir)
         if f is not None:
             figures.append(dict(kind="doorways", png=f["png"], svg=f["svg"]))

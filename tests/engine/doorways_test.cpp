@@ -4,6 +4,7 @@
 #include "engine/doorways.h"
 
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -116,6 +117,17 @@ TEST_CASE("a trial counts the robot-ticks, stalls and passages at doorways", "[d
   CHECK(s.door_ticks == ticks);
   CHECK(s.door_stalls == stalls);
   CHECK(s.door_crossings == crossings);
+  // the doorways passed, and the fewest that carry half the passages
+  std::vector<std::int64_t> by_door;
+  for (const DoorwayCount& c : r.doorway_counts) by_door.push_back(c.crossings);
+  std::sort(by_door.rbegin(), by_door.rend());
+  CHECK(s.doorways_passed == std::count_if(by_door.begin(), by_door.end(), [](std::int64_t p) { return p > 0; }));
+  REQUIRE(s.doorways_half > 0);
+  std::int64_t top = 0;
+  for (std::int64_t k = 0; k < s.doorways_half; ++k) top += by_door[static_cast<std::size_t>(k)];
+  CHECK(2 * top >= crossings);
+  CHECK(2 * (top - by_door[static_cast<std::size_t>(s.doorways_half - 1)]) < crossings);
+  CHECK(s.doorways_half <= s.doorways_passed);
   CHECK(s.door_ticks > 0);
   CHECK(s.door_crossings > 0);
   CHECK(s.door_stalls <= s.collisions);

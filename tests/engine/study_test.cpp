@@ -308,6 +308,7 @@ TEST_CASE("the journal keeps the later counts, and reads records of earlier buil
     r.summary.doorways = 7;
     r.summary.door_stalls = 2;
     r.summary.door_crossings = 5;
+    r.summary.doorways_half = 2;
     r.coverage = {0.0, 0.5};
     j.append(r);
   }
@@ -317,12 +318,20 @@ TEST_CASE("the journal keeps the later counts, and reads records of earlier buil
   CHECK(read->records[0].summary.doorways == 7);
   CHECK(read->records[0].summary.door_stalls == 2);
   CHECK(read->records[0].summary.door_crossings == 5);
-  // the record as an earlier build wrote it: without the trailing counts
+  // the record as earlier builds wrote it: without the last two later
+  // counts, then without any
   const std::string bytes = file_bytes(path);
   const std::size_t head = first_frame(bytes);
   const std::size_t rec = head + 16 + frame_length(bytes, head);
   REQUIRE(rec + 16 + frame_length(bytes, rec) == bytes.size());
-  shorten_frame(path, rec, static_cast<std::uint32_t>(8 * (std::size(kSummaryCounts) - kFirstLaterCount)));
+  REQUIRE(std::string(kSummaryCounts[std::size(kSummaryCounts) - 1].name) == "doorways_half");
+  shorten_frame(path, rec, 16);
+  read = read_journal(path);
+  REQUIRE(read);
+  REQUIRE(read->records.size() == 1);
+  CHECK(read->records[0].summary.door_crossings == 5);
+  CHECK(read->records[0].summary.doorways_half == 0);
+  shorten_frame(path, rec, static_cast<std::uint32_t>(8 * (std::size(kSummaryCounts) - kFirstLaterCount) - 16));
   read = read_journal(path);
   REQUIRE(read);
   REQUIRE(read->records.size() == 1);

@@ -93,9 +93,11 @@ def write_study(path, study_text, axes, configs, trials, seconds=61, seed=7):
                 g.create_dataset(k, data=v.astype(np.int64))
             if "doorways" in c:  # (the later counts, on maps with doorways)
                 ticks = rng.integers(0, 20000, trials)
+                passed = rng.integers(1, c["doorways"] + 1, trials)
                 door = dict(doorways=np.full(trials, c["doorways"]), door_ticks=ticks,
                             door_stalls=(vals["collisions"] * rng.uniform(0, 1, trials)).astype(np.int64),
-                            door_crossings=rng.integers(0, 500, trials))
+                            door_crossings=rng.integers(1, 500, trials), doorways_passed=passed,
+                            doorways_half=(passed * rng.uniform(0, 1, trials)).astype(np.int64) + 1)
                 for k, v in door.items():
                     v = np.where(done, v, 0).astype(np.int64)
                     vals[k] = v
@@ -584,7 +586,9 @@ class DoorwayStudy(ReportedStudy):
             want = dict(time_at_doorways_pct=100 * self.done(cid, "door_ticks") * dt / t,
                         time_stalled_at_doorways_pct=100 * self.done(cid, "door_stalls") * dt / t,
                         stalls_at_doorways_pct=100 * self.done(cid, "door_stalls") / self.done(cid, "collisions"),
-                        passages_per_robot_minute=self.done(cid, "door_crossings") / (t / 60))
+                        passages_per_robot_minute=self.done(cid, "door_crossings") / (t / 60),
+                        doorways_passed=self.done(cid, "doorways_passed"),
+                        doorways_half=self.done(cid, "doorways_half"))
             for k, v in want.items():
                 got = r[k]
                 self.assertEqual(got["n"], v.size, k)
@@ -608,7 +612,7 @@ class DoorwayStudy(ReportedStudy):
             path = os.path.join(tmp, "mixed.h5")
             shutil.copy(self.h5, path)
             with h.File(path, "r+") as f:
-                for k in ("doorways", "door_ticks", "door_stalls", "door_crossings"):
+                for k in ("doorways", "door_ticks", "door_stalls", "door_crossings", "doorways_passed", "doorways_half"):
                     v = f["configs/002/" + k][:]
                     v[:3] = 0
                     f["configs/002/" + k][:] = v
