@@ -523,15 +523,16 @@ def doorway_stats(st: Study) -> list:
             return dict(mean=r.mean, lo=r.lo, hi=r.hi, n=r.n)
 
         # (a trial with passages but no doorway passed predates those two counts)
-        spread = keep & ~((c.data["door_crossings"] > 0) & (c.data.get("doorways_passed", 0 * doors) == 0))
+        passed = c.data.get("doorways_passed", np.zeros_like(doors))
+        half = c.data.get("doorways_half", np.zeros_like(doors))
+        spread = keep & ~((c.data["door_crossings"] > 0) & (passed == 0))
         out.append(dict(config=c.id, label=c.label, doorways=int(doors[keep][0]), robots=c.robots,
                         n_done=c.n_done, n_counted=int(keep.sum()),
                         time_at_doorways_pct=ci(100.0 * c.data["door_ticks"][keep] * c.tick_s / robot_s),
                         time_stalled_at_doorways_pct=ci(100.0 * stalls * c.tick_s / robot_s),
                         stalls_at_doorways_pct=ci(100.0 * share),
                         passages_per_robot_minute=ci(c.data["door_crossings"][keep] / (robot_s / 60.0)),
-                        doorways_passed=ci(c.data["doorways_passed"][spread] if spread.any() else []),
-                        doorways_half=ci(c.data["doorways_half"][spread] if spread.any() else [])))
+                        doorways_passed=ci(passed[spread]), doorways_half=ci(half[spread])))
     return out
 
 

@@ -636,6 +636,23 @@ class DoorwayStudy(ReportedStudy):
             self.assertEqual(fh.read(8), b"\x89PNG\r\n\x1a\n")
         self.assertIn(fig[0]["png"], self.md)
 
+    def test_a_file_without_the_doorways_passed(self):
+        # (the first builds with doorway counts kept no doorways passed)
+        import shutil
+        import h5py as h
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "earlier.h5")
+            shutil.copy(self.h5, path)
+            with h.File(path, "r+") as f:
+                for c in ("002", "003"):
+                    del f[f"configs/{c}/doorways_passed"], f[f"configs/{c}/doorways_half"]
+            p = run_report(path, os.path.join(tmp, "out"))
+            self.assertEqual(p.returncode, 0, p.stderr)
+            with open(os.path.join(tmp, "out", "report.json")) as fh:
+                rows = json.load(fh)["doorways"]
+        self.assertEqual([r["doorways_passed"]["n"] for r in rows], [0, 0])
+        self.assertEqual(rows[0]["passages_per_robot_minute"]["n"], rows[0]["n_done"])
+
     def test_no_section_without_doorways(self):
         rep, md = report_of(self, SHARING_TOML, ["map", "sharing"], sharing_configs(), 10, 41)
         self.assertEqual(rep["doorways"], [])
