@@ -50,8 +50,6 @@ double DoorwayFinder::distance2(int d, double x, double y) const {
   return dx * dx + dy * dy;
 }
 
-double DoorwayFinder::distance(int d, double x, double y) const { return std::sqrt(distance2(d, x, y)); }
-
 int DoorwayFinder::at(double x, double y) const {
   if (doors_.empty()) return -1;
   const std::size_t c = static_cast<std::size_t>(cell_y(y)) * nx_ + cell_x(x);

@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <vector>
 
-
 namespace swarmex {
 
 /// A doorway: the opening cut through a wall, as the segment that spans the
@@ -30,7 +29,6 @@ class DoorwayFinder {
 
   [[nodiscard]] bool empty() const { return doors_.empty(); }
   [[nodiscard]] const std::vector<Doorway>& doors() const { return doors_; }
-  [[nodiscard]] double radius_m() const { return radius_; }
 
   /// The doorway whose opening is nearest (x, y) and no farther than the
   /// radius (the lower index on a tie), or -1.
@@ -44,11 +42,9 @@ class DoorwayFinder {
   /// only steps into the opening, or jitters in it, does not pass.
   [[nodiscard]] double offset(int d, double x, double y) const;
 
-  /// The distance from (x, y) to doorway d's opening.
-  [[nodiscard]] double distance(int d, double x, double y) const;
-
  private:
-  [[nodiscard]] double distance2(int d, double x, double y) const;  // distance() squared
+  // the squared distance from (x, y) to doorway d's opening
+  [[nodiscard]] double distance2(int d, double x, double y) const;
   // the cell of a coordinate, clamped to the grid
   [[nodiscard]] int cell_x(double x) const;
   [[nodiscard]] int cell_y(double y) const;

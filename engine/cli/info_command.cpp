@@ -116,20 +116,18 @@ int info(const std::string& path, bool json) {
   const TrialInfo t = read_trial_info(path);
   const TrialSummary& s = t.summary;
   if (json) {
+    std::string counts;  // every count of the summary, by its stored name
+    for (const SummaryCount& f : kSummaryCounts) counts += fmt::format("\"{}\": {}, ", f.name, s.*f.field);
     fmt::print(
         "{{\"kind\": \"trial\", \"seed\": {}, \"digest\": {}, \"map\": {}, \"robots\": {}, "
         "\"controller\": {}, \"sharing\": {}, \"final_coverage\": {}, \"t50\": {}, \"t90\": {}, "
         "\"t99\": {}, \"rate40\": {}, \"settle_time\": {}, \"stop_time\": {}, \"stop_reason\": {}, "
-        "\"collisions\": {}, \"bumps\": {}, \"messages\": {}, \"bytes\": {}, "
-        "\"doorways\": {}, \"door_ticks\": {}, \"door_stalls\": {}, \"door_crossings\": {}, "
-        "\"wall_seconds\": {}, \"real_time_factor\": {}, \"engine_version\": {}}}\n",
+        "{}\"wall_seconds\": {}, \"real_time_factor\": {}, \"engine_version\": {}}}\n",
         t.seed, json_string(t.digest), json_string(t.map), t.robots, json_string(t.controller),
         json_string(t.sharing), json_number(s.final_coverage), json_number(s.t50_s),
         json_number(s.t90_s), json_number(s.t99_s), json_number(s.rate40),
         json_number(s.settle_time_s), json_number(s.stop_time_s), json_string(t.stop_reason),
-        s.collisions, s.bumps, s.messages, s.bytes, s.doorways, s.door_ticks, s.door_stalls,
-        s.door_crossings, json_number(t.wall_seconds),
-        json_number(t.real_time_factor), json_string(t.engine_version));
+        counts, json_number(t.wall_seconds), json_number(t.real_time_factor), json_string(t.engine_version));
     return kExitOk;
   }
   auto secs = [](double v) { return std::isfinite(v) ? fmt::format("{:.1f} s", v) : std::string("never"); };
@@ -142,8 +140,8 @@ int info(const std::string& path, bool json) {
   fmt::print("collisions {} stalled moves ({} contacts)\n", s.collisions, s.bumps);
   fmt::print("sharing    {} messages, {} bytes\n", s.messages, s.bytes);
   if (s.doorways > 0) {
-    fmt::print("doorways   {}: {} robot-ticks at them ({} stalled), {} passages\n", s.doorways,
-               s.door_ticks, s.door_stalls, s.door_crossings);
+    fmt::print("doorways   {}: {} robot-ticks at them ({} stalled), {} passages through {} (half through {})\n",
+               s.doorways, s.door_ticks, s.door_stalls, s.door_crossings, s.doorways_passed, s.doorways_half);
   }
   fmt::print("wall       {:.3f} s ({}x real time), engine {}\n", t.wall_seconds,
              real_time_text(t.real_time_factor), t.engine_version);

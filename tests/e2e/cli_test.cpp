@@ -104,7 +104,8 @@ TEST_CASE("swarmex run writes an HDF5 file that reads back whole", "[e2e]") {
   for (const char* key : {"\"seed\": 4", "\"map\": \"rooms\"", "\"robots\": 10",
                           "\"controller\": \"vf-frontier\"", "\"sharing\": \"none\"",
                           "\"final_coverage\"", "\"t90\"", "\"rate40\"", "\"stop_reason\"",
-                          "\"collisions\"", "\"door_crossings\"", "\"wall_seconds\""}) {
+                          "\"collisions\"", "\"control_steps\"", "\"door_crossings\"", "\"doorways_half\"",
+                          "\"wall_seconds\""}) {
     CHECK_THAT(info.output, Catch::Contains(key));
   }
   CHECK_THAT(info.output, Catch::Contains(digest_in(o.output)));

@@ -14,9 +14,25 @@
 
 using namespace swarmex;
 
+namespace {
+
+// the distance from (x, y) to the segment (x0, y0)-(x1, y1), by sampling it
+// finely: an oracle that shares no code with the finder
+double segment_distance(const Doorway& o, double x, double y) {
+  double best = 1e300;
+  for (int k = 0; k <= 4000; ++k) {
+    const double t = k / 4000.0;
+    best = std::min(best, std::hypot(x - (o.x0 + t * (o.x1 - o.x0)), y - (o.y0 + t * (o.y1 - o.y0))));
+  }
+  return best;
+}
+
+}  // namespace
+
 TEST_CASE("a doorway finder gives the nearest opening within the radius", "[doorways]") {
   // a vertical opening at x = 2 from y = 1 to 2, a horizontal one at y = 4
-  const DoorwayFinder f({{2, 1, 2, 2}, {5, 4, 6, 4}, {3, 1, 3, 2}}, 0.5, 10, 10);
+  const std::vector<Doorway> doors{{2, 1, 2, 2}, {5, 4, 6, 4}, {3, 1, 3, 2}};
+  const DoorwayFinder f(doors, 0.5, 10, 10);
   CHECK(f.at(2.3, 1.5) == 0);
   CHECK(f.at(2.0, 0.6) == 0);         // past the end, within the radius of it
   CHECK(f.at(2.0, 0.45) == -1);
@@ -25,29 +41,35 @@ TEST_CASE("a doorway finder gives the nearest opening within the radius", "[door
   CHECK(f.at(2.4, 1.5) == 0);
   CHECK(f.at(2.6, 1.5) == 2);
   CHECK(f.at(2.5, 1.5) == 0);         // a tie: the lower index
-  CHECK(f.distance(1, 7, 4) == Approx(1.0));
-  // against brute force at random points
+  // against brute force at random points (away from the radius and from
+  // ties, which the sampled oracle cannot place to the last bit)
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(0, 10);
-  for (int k = 0; k < 20000; ++k) {
+  int tested = 0;
+  for (int k = 0; k < 4000; ++k) {
     const double x = u(rng), y = u(rng);
-    int best = -1;
-    for (int d = 0; d < 3; ++d) {
-      if (f.distance(d, x, y) <= 0.5 && (best < 0 || f.distance(d, x, y) < f.distance(best, x, y))) best = d;
-    }
-    REQUIRE(f.at(x, y) == best);
+    std::vector<double> dist;
+    for (const Doorway& o : doors) dist.push_back(segment_distance(o, x, y));
+    const double d0 = *std::min_element(dist.begin(), dist.end());
+    const bool clear = std::abs(d0 - 0.5) > 1e-3 &&
+                       std::count_if(dist.begin(), dist.end(), [&](double v) { return v < d0 + 1e-3; }) == 1;
+    if (!clear) continue;
+    ++tested;
+    const int want = d0 <= 0.5 ? static_cast<int>(std::min_element(dist.begin(), dist.end()) - dist.begin()) : -1;
+    REQUIRE(f.at(x, y) == want);
   }
+  CHECK(tested > 3500);
   CHECK(DoorwayFinder().at(1, 1) == -1);
   // a world so large that its cells grow to 5 m, and points outside it
-  const DoorwayFinder big({{2, 1, 2, 2}, {4000, 4000, 4001, 4000}}, 1.5, 5000, 5000);
+  const std::vector<Doorway> far{{2, 1, 2, 2}, {4000, 4000, 4001, 4000}};
+  const DoorwayFinder big(far, 1.5, 5000, 5000);
   std::uniform_real_distribution<double> near(-3, 3);
-  for (int k = 0; k < 20000; ++k) {
-    const double x = (k % 2 ? 4000.5 : 2) + near(rng), y = (k % 2 ? 4000 : 1.5) + near(rng);
-    int best = -1;
-    for (int d = 0; d < 2; ++d) {
-      if (big.distance(d, x, y) <= 1.5) best = d;
-    }
-    REQUIRE(big.at(x, y) == best);
+  for (int k = 0; k < 4000; ++k) {
+    const int d = k % 2;
+    const double x = (d ? 4000.5 : 2) + near(rng), y = (d ? 4000 : 1.5) + near(rng);
+    const double dist = segment_distance(far[d], x, y);
+    if (std::abs(dist - 1.5) < 1e-3) continue;
+    REQUIRE(big.at(x, y) == (dist < 1.5 ? d : -1));
   }
   CHECK(big.at(0.6, 1.5) == 0);
   CHECK(big.at(-2.0, 1.5) == -1);

@@ -161,6 +161,27 @@ class ReportedStudy(unittest.TestCase):
         d = self.data[cid]
         return d[key][d["done"]]
 
+    def report_edited(self, edit):
+        """(report.json, report.md) of a copy of the class's study file after edit(h5py file)."""
+        import shutil
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "edited.h5")
+            shutil.copy(self.h5, path)
+            with h5py.File(path, "r+") as f:
+                edit(f)
+            p = run_report(path, os.path.join(tmp, "out"))
+            self.assertEqual(p.returncode, 0, p.stderr)
+            with open(os.path.join(tmp, "out", "report.json")) as fh:
+                rep = json.load(fh)
+            with open(os.path.join(tmp, "out", "report.md")) as fh:
+                return rep, fh.read()
+
+
+def size_config(m, n, done, level, **extra):
+    """A configuration of a study whose axes are map and robots (vf-frontier, no sharing)."""
+    return dict(label=f"{m}/{n}/vf-frontier/none", map_label=m, done=done, level=level,
+                axis={"map": f"'{m}'", "robots": str(n)}, **extra)
+
 
 CTRL_TOML = """seed = 7
 trials = 12
@@ -469,8 +490,7 @@ class SwarmSizeStudy(ReportedStudy):
                 done = np.ones(12, bool)
                 if n == 1000:
                     done[[1, 5]] = False
-                configs.append(dict(label=f"{m}/{n}/vf-frontier/none", map_label=m, done=done, level=level,
-                                    axis={"map": f"'{m}'", "robots": str(n)}))
+                configs.append(size_config(m, n, done, level))
         cls.report("size.h5", text, ["map", "robots"], configs, 12, seconds=41)
         assert cls.proc.returncode == 0, cls.proc.stderr
 
@@ -561,13 +581,8 @@ class DoorwayStudy(ReportedStudy):
             for n in (10, 100):
                 done = np.ones(10, bool)
                 done[3] = n == 100
-                c = dict(label=f"{m}/{n}/vf-frontier/none", map_label=m, done=done, level=0.5,
-                         axis={"map": f"'{m}'", "robots": str(n)})
-                if m == "rooms":
-                    c["doorways"] = 40
-                    c["tick_s"] = 0.1
-                    c["robots"] = n
-                configs.append(c)
+                rooms = dict(doorways=40, tick_s=0.1, robots=n) if m == "rooms" else {}
+                configs.append(size_config(m, n, done, 0.5, **rooms))
         cls.report("doors.h5", text, ["map", "robots"], configs, 10, seconds=41)
         assert cls.proc.returncode == 0, cls.proc.stderr
 
@@ -606,22 +621,13 @@ class DoorwayStudy(ReportedStudy):
 
     def test_trials_without_the_counts_are_left_out(self):
         # an earlier build's trials, resumed into the file: doorways 0 on rows 0-2
-        import shutil
-        import h5py as h
-        with tempfile.TemporaryDirectory() as tmp:
-            path = os.path.join(tmp, "mixed.h5")
-            shutil.copy(self.h5, path)
-            with h.File(path, "r+") as f:
-                for k in ("doorways", "door_ticks", "door_stalls", "door_crossings", "doorways_passed", "doorways_half"):
-                    v = f["configs/002/" + k][:]
-                    v[:3] = 0
-                    f["configs/002/" + k][:] = v
-            p = run_report(path, os.path.join(tmp, "out"))
-            self.assertEqual(p.returncode, 0, p.stderr)
-            with open(os.path.join(tmp, "out", "report.json")) as fh:
-                r = json.load(fh)["doorways"][0]
-            with open(os.path.join(tmp, "out", "report.md")) as fh:
-                md = fh.read()
+        def clear(f):
+            for k in ("doorways", "door_ticks", "door_stalls", "door_crossings", "doorways_passed", "doorways_half"):
+                v = f["configs/002/" + k][:]
+                v[:3] = 0
+                f["configs/002/" + k][:] = v
+        rep, md = self.report_edited(clear)
+        r = rep["doorways"][0]
         self.assertEqual(r["config"], 2)
         self.assertEqual(r["n_counted"], r["n_done"] - 3)
         t = 10 * self.done(2, "stop_time_s")[3:]
@@ -638,18 +644,10 @@ class DoorwayStudy(ReportedStudy):
 
     def test_a_file_without_the_doorways_passed(self):
         # (the first builds with doorway counts kept no doorways passed)
-        import shutil
-        import h5py as h
-        with tempfile.TemporaryDirectory() as tmp:
-            path = os.path.join(tmp, "earlier.h5")
-            shutil.copy(self.h5, path)
-            with h.File(path, "r+") as f:
-                for c in ("002", "003"):
-                    del f[f"configs/{c}/doorways_passed"], f[f"configs/{c}/doorways_half"]
-            p = run_report(path, os.path.join(tmp, "out"))
-            self.assertEqual(p.returncode, 0, p.stderr)
-            with open(os.path.join(tmp, "out", "report.json")) as fh:
-                rows = json.load(fh)["doorways"]
+        def drop(f):
+            for c in ("002", "003"):
+                del f[f"configs/{c}/doorways_passed"], f[f"configs/{c}/doorways_half"]
+        rows = self.report_edited(drop)[0]["doorways"]
         self.assertEqual([r["doorways_passed"]["n"] for r in rows], [0, 0])
         self.assertEqual(rows[0]["passages_per_robot_minute"]["n"], rows[0]["n_done"])
 
