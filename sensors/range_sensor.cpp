@@ -10,11 +10,14 @@
 
 namespace swarmex::sensors {
 namespace {
-// per thread: the nearest robot hit on each beam of the scan in progress
-thread_local std::vector<double> t_robot_;
-// per thread: the bodies within reach of the scan in progress, their
-// offsets, and the bearing and angular reach of each
-thread_local std::vector<double> t_rx_, t_ry_, t_bearing_, t_reach_;
+// The robot bodies of the scan in progress, one a thread: the nearest hit
+// on each beam, and each body within reach's offset, bearing and angular
+// reach (arrays, so that body_bearings vectorises)
+struct BodyScratch {
+  std::vector<double> nearest;  // (beams)
+  std::vector<double> rx, ry, bearing, reach;  // (bodies within reach)
+};
+thread_local BodyScratch t_bodies;
 
 // For n bodies of radius r at offsets (rx, ry): each one's bearing, to
 // within 0.0038 rad (a rational approximation of atan2), and its angular
@@ -167,23 +170,21 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
   // the nearest robot body on each beam; a body is tried only on the beams
   // that pass within its angular reach asin(r / d) (bounded from above, with
   // a margin), which gives the same minimum as trying every beam
-  t_robot_.assign(static_cast<std::size_t>(beams), std::numeric_limits<double>::infinity());
+  BodyScratch& b = t_bodies;
+  b.nearest.assign(static_cast<std::size_t>(beams), std::numeric_limits<double>::infinity());
   const double inv_step = 1.0 / fan.step_rad;
   const double last_rad = fan.first_rad + (beams - 1) * fan.step_rad;
   const int near = static_cast<int>(neighbours.size());
-  t_rx_.resize(neighbours.size());
-  t_ry_.resize(neighbours.size());
-  t_bearing_.resize(neighbours.size());
-  t_reach_.resize(neighbours.size());
+  for (std::vector<double>* v : {&b.rx, &b.ry, &b.bearing, &b.reach}) v->resize(neighbours.size());
   for (int n = 0; n < near; ++n) {
-    t_rx_[n] = bodies.x[neighbours[n]] - pose.x;
-    t_ry_[n] = bodies.y[neighbours[n]] - pose.y;
+    b.rx[n] = bodies.x[neighbours[n]] - pose.x;
+    b.ry[n] = bodies.y[neighbours[n]] - pose.y;
   }
-  body_bearings(t_rx_.data(), t_ry_.data(), near, bodies.radius_m, t_bearing_.data(), t_reach_.data());
+  body_bearings(b.rx.data(), b.ry.data(), near, bodies.radius_m, b.bearing.data(), b.reach.data());
   for (int n = 0; n < near; ++n) {
-    const double reach = t_reach_[n];
+    const double reach = b.reach[n];
     if (reach < 0.0) continue;  // inside: no beam meets it
-    const double bearing = t_bearing_[n] - pose.theta;
+    const double bearing = b.bearing[n] - pose.theta;
     for (double wrap : {-2 * std::numbers::pi, 0.0, 2 * std::numbers::pi}) {
       // most wraps miss the fan altogether (the margin covers the rounding)
       if (bearing + wrap + reach < fan.first_rad - 0.01 || bearing + wrap - reach > last_rad + 0.01) continue;
@@ -193,14 +194,14 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
            k <= std::min(beams - 1, static_cast<int>(std::min(hi, static_cast<double>(beams)))); ++k) {
         double dx, dy;
         fan.direction(ch, sh, k, dx, dy);
-        t_robot_[k] = std::min(t_robot_[k], ray_circle_at(t_rx_[n], t_ry_[n], dx, dy, bodies.radius_m));
+        b.nearest[k] = std::min(b.nearest[k], ray_circle_at(b.rx[n], b.ry[n], dx, dy, bodies.radius_m));
       }
     }
   }
   for (int k = 0; k < beams; ++k) {
     double dx, dy;
     fan.direction(ch, sh, k, dx, dy);
-    const double t_robot = t_robot_[k];
+    const double t_robot = b.nearest[k];
     const double limit = std::min(max_range, t_robot);
     const GridRay::Dir dir = GridRay::dir(dx, dy);
     // walk the ground truth to the first wall (or the edge), listing the
