@@ -69,7 +69,6 @@ LocalMap::LocalMap(const GridGeometry& geometry, std::size_t change_log_keep)
 LocalMap::LocalMap(const LocalMap& other)
     : geometry_(other.geometry_),
       free_cells_(other.free_cells_),
-      complete_count_(other.complete_count_),
       tiles_x_(other.tiles_x_),
       tiles_y_(other.tiles_y_),
       blocks_x_(other.blocks_x_),
@@ -114,7 +113,6 @@ void LocalMap::note_tile(int b, int slot, std::uint32_t mark) {
     // (FREE cells are known and not FRONTIER)
     if (t.known - t.frontiers >= need && count_free(t) == need) {
       blk.complete_mask[slot >> 6] |= bit;
-      ++complete_count_;
     }
   }
 }
@@ -355,17 +353,6 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
   ++version_;
   Writer w(*this, changes);
   const int beams = static_cast<int>(scan.hit.size());
-  // the tiles the listed cells lie in, looked up and their rows fetched
-  // first, so those lookups overlap instead of waiting one after another
-  // (a robot's own map, which the caches let go of between its steps; the
-  // global map's scans list no cells)
-  const int cells = static_cast<int>(scan.cells.size());
-  for (int c = 0; c < cells; c += 16) {
-    const int ix = scan.cells[c].ix, iy = scan.cells[c].iy;
-    if (complete(ix >> Tile::kShift, iy >> Tile::kShift)) continue;
-    const std::uint64_t* r = peek_rows(ix >> Tile::kShift, iy >> Tile::kShift);
-    if (r != nullptr) __builtin_prefetch(r + (iy & (Tile::kSize - 1)));
-  }
   static constexpr std::array<std::uint64_t, Tile::kSize> kNoTile{};
   constexpr int kLast = Tile::kSize - 1;
   for (int k = 0; k < beams; ++k) {
@@ -397,12 +384,13 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
         } while (!ray.at_end() && (ray.ix() >> Tile::kShift) == tx && (ray.iy() >> Tile::kShift) == ty);
       }
     } else {
-      // the listed cells before the end (the sensor left out only tiles this
-      // map held complete): most are FREE already, so look at the tile's rows
-      // directly and go through the writer only for a cell that changes; pass
-      // over a complete tile's cells (complete since the scan was taken). A
-      // tile not yet made reads as all-UNKNOWN rows; the tile is told by one
-      // compare of its key
+      // the listed cells before the end (a thin scan left out the cells
+      // this map held FREE and its complete tiles; a cell can still be
+      // listed twice, and a plain scan lists every cell): look at the
+      // tile's rows directly and go through the writer only for a cell that
+      // changes; pass over a complete tile's cells (complete since the scan
+      // was taken). A tile not yet made reads as all-UNKNOWN rows; the tile
+      // is told by one compare of its key
       const ScanCell* cell = scan.cells.data();
       const int last = scan.listed[k];
       for (int c = scan.first_listed(k); c < last;) {

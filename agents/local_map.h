@@ -64,7 +64,7 @@ struct TileUpdate {
   }
 };
 
-static_assert(TileSkip::kShift == Tile::kShift);
+static_assert(SensorView::kShift == Tile::kShift);
 
 struct CompleteTilesProbe;  // tests' and benchmarks' view of complete tiles (complete_tiles_probe.h)
 
@@ -240,15 +240,13 @@ class LocalMap {
     free_cells_ = free_cells.data();
   }
 
-  /// For the sensor: this map's complete tiles, whose cells a scan that
-  /// this map takes need not list (sensors::scan). Read without locks, so
-  /// only while no other thread changes the map (a map that changes while
-  /// its scans are taken gets scans that list no cell: TileSkip::all).
-  /// (Empty while no tile is complete: the sensor's walk is leaner without
-  /// a tile to ask about.)
-  [[nodiscard]] TileSkip complete_tiles() const {
-    if (complete_count_ == 0) return {};
-    return {this, [](const void* m, int tx, int ty) { return static_cast<const LocalMap*>(m)->complete(tx, ty); }};
+  /// For the sensor: what a scan this map takes need not list
+  /// (sensors::scan): the cells of its complete tiles, and the cells it
+  /// holds FREE. Read without locks, so only while no other thread changes
+  /// the map (a map that changes while its scans are taken gets scans that
+  /// list no cell: SensorView::all).
+  [[nodiscard]] SensorView sensor_view() const {
+    return {this, [](const void* m, int tx, int ty) { return static_cast<const LocalMap*>(m)->rows_unless_complete(tx, ty); }};
   }
 
   // --- change tracking for delta sharing ---
@@ -458,6 +456,17 @@ class LocalMap {
     const Tile* t = b == nullptr ? nullptr : b->tiles[slot_of_xy(tx, ty)].get();
     return t == nullptr ? nullptr : t->rows.data();
   }
+  // the rows of tile (tx, ty) (all UNKNOWN while it is not made), or null
+  // when it is complete
+  [[nodiscard]] const std::uint64_t* rows_unless_complete(int tx, int ty) const {
+    static constexpr std::array<std::uint64_t, Tile::kSize> kUnknownRows{};
+    const Block* b = blocks_[block_at(tx, ty)].get();
+    if (b == nullptr) return kUnknownRows.data();
+    const int s = slot_of_xy(tx, ty);
+    if (((b->complete_mask[s >> 6] >> (s & 63)) & 1u) != 0) return nullptr;
+    const Tile* t = b->tiles[s].get();
+    return t == nullptr ? kUnknownRows.data() : t->rows.data();
+  }
   // whether every tile a beam from `origin` to `end` passes is complete
   [[nodiscard]] bool complete_between(GridRay::Origin origin, BeamEnd end) const;
   // whether tile (tx, ty) is complete (never, unless tracked)
@@ -477,7 +486,6 @@ class LocalMap {
 
   GridGeometry geometry_;
   const std::uint16_t* free_cells_ = nullptr;  // (tiles) ground-truth free cells, when tracking
-  std::int64_t complete_count_ = 0;    // tiles complete (never falls)
   int tiles_x_ = 0;
   int tiles_y_ = 0;
   int blocks_x_ = 0;

@@ -72,25 +72,30 @@ static_assert(std::is_trivial_v<ScanCell>);
 /// (room made for a beam's largest cell count is not cleared)
 using ScanCells = std::vector<ScanCell, NoInitAllocator<ScanCell>>;
 
-/// The map tiles (32 x 32 cells) whose cells a scan need not list: those
-/// the map it feeds holds complete (LocalMap::complete_tiles). The sensor
-/// asks once for each tile a beam enters. Empty: every cell is listed.
-/// all(): none is, and the map walks the beams itself (LocalMap::integrate),
-/// for a map that changes while its scans are taken (the global map).
-struct TileSkip {
+/// What a scan need not list, from the map it feeds (LocalMap::sensor_view):
+/// the cells of the tiles (32 x 32 cells) the map holds complete, which the
+/// sensor passes over, and in the others the cells the map holds FREE. The
+/// sensor asks once a scan about each tile within its range. Empty: every
+/// cell is listed. all(): none is, and the map walks the beams itself
+/// (LocalMap::integrate), for a map that changes while its scans are taken
+/// (the global map).
+struct SensorView {
   static constexpr int kShift = 5;  ///< cells a tile side, as a shift (Tile::kShift)
   const void* of = nullptr;
-  bool (*skip)(const void* of, int tx, int ty) = nullptr;
+  /// The map's rows of tile (tx, ty) (32 words, cell x at bits 2x of its
+  /// row's, a CellState; all UNKNOWN for a tile the map has not made), or
+  /// null for a complete tile.
+  const std::uint64_t* (*rows)(const void* of, int tx, int ty) = nullptr;
   bool every = false;
-  [[nodiscard]] static TileSkip all() { return {nullptr, nullptr, true}; }
-  [[nodiscard]] bool operator()(int tx, int ty) const { return every || (skip != nullptr && skip(of, tx, ty)); }
+  [[nodiscard]] static SensorView all() { return {nullptr, nullptr, true}; }
 };
 
 /// One scan, as the sensor produced it: per beam its reading, the rounded
 /// direction it was traced along from the scan's rounded origin, the cell
 /// it ended in (a wall, a robot, the edge, or where its range ran out),
-/// and, in order, the cells it entered before that end which lie in tiles
-/// the sensor was not told to skip. Every cell before the end is one a
+/// and, in order, the cells it entered before that end which the map it
+/// was taken for did not hold FREE in tiles it did not hold complete
+/// (SensorView). Every cell before the end is one a
 /// GridRay from the origin along the direction enters on its way to the
 /// end cell (for_each_scan_cell). Dropped beams have no cells.
 struct Scan {
@@ -101,7 +106,7 @@ struct Scan {
   std::vector<BeamEnd> end;         // (beams)
   ScanCells cells;                  // (listed cells of every beam) in beam order
   std::vector<std::int32_t> listed; // (beams) one past each beam's last listed cell in `cells`
-  bool unlisted = false;            // no cell listed (TileSkip::all): the map walks the beams
+  bool unlisted = false;            // no cell listed (SensorView::all): the map walks the beams
 
   void reset(int beams) {
     range_m.assign(beams, 0.0);

@@ -221,9 +221,9 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   }
   // (only range sharing reads a map's recent changes)
   LocalMap blank(geo, sharing == SharingMode::range ? LocalMap::kChangeLogKeep : LocalMap::kNoChangeLog);
-  // with an exact sensor, integrating a scan skips the tiles its map has
-  // complete (LocalMap::track_complete)
-  if (world.sensor.exact() && options.skip_complete_tiles) blank.track_complete(world.tile_free);
+  // with an exact sensor, maps tell their complete tiles, which scans and
+  // integrating them pass over (LocalMap::track_complete)
+  if (world.sensor.exact() && options.thin_scans) blank.track_complete(world.tile_free);
   if (sharing == SharingMode::global) {
     s.maps.push_back(std::move(blank));
   } else {
@@ -342,12 +342,14 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       const RandomStream noise(seed, i, Purpose::range_noise);
       const RandomStream drop(seed, i, Purpose::beam_dropout);
       Scan& out = scan_of(d);
-      // the tiles whose cells the scan need not list: those complete in the
-      // robot's map; the global map, which changes while the scans are
-      // taken, walks the beams itself
-      const TileSkip skip = sharing == SharingMode::global ? TileSkip::all() : s.map_of(i).complete_tiles();
+      // the cells the scan need not list: those the robot's map holds FREE
+      // or in complete tiles; the global map, which changes while the
+      // scans are taken, walks the beams itself
+      const SensorView view = sharing == SharingMode::global ? SensorView::all()
+                              : options.thin_scans           ? s.map_of(i).sensor_view()
+                                                             : SensorView{};
       sensors::scan(world.sensor, world.grid, bodies, i, {s.x[i], s.y[i], s.theta[i]}, noise,
-                    drop, static_cast<std::uint64_t>(k), out, s.neighbours[i], skip);
+                    drop, static_cast<std::uint64_t>(k), out, s.neighbours[i], view);
       s.neighbour_r[i] = sensors::body_reach_m(world.sensor, bodies);  // the sensor's query
       s.tally[d].cells = out.cells_entered();
       // the readings stay for control

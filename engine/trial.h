@@ -108,9 +108,10 @@ struct TrialOptions {
   /// results never depend on it; tests set 1 to force parallel splitting.
   int grain = 0;
   bool trace = false;
-  /// Skip the tiles a map has complete when integrating scans. The results
-  /// never depend on it; tests turn it off to prove that.
-  bool skip_complete_tiles = true;
+  /// Scans leave out what the robot's own map needs no telling: the cells
+  /// of its complete tiles, and those it holds FREE. The results never
+  /// depend on it; tests turn it off to prove that.
+  bool thin_scans = true;
   /// Called every progress_interval_s simulated seconds with (t, coverage).
   std::function<void(double, double)> progress;
   double progress_interval_s = 10.0;

@@ -19,6 +19,20 @@ struct BodyScratch {
 };
 thread_local BodyScratch t_bodies;
 
+// The map's rows of the tiles a scan's beams can enter (SensorView), asked
+// for once a scan: tiles [tx0, tx0 + nx) x [ty0, ty0 + ny), row-major
+struct MapRows {
+  int tx0 = 0, ty0 = 0, nx = 0, ny = 0;
+  std::vector<const std::uint64_t*> rows;
+  // (a box of more tiles is asked a tile at a time, as the walk enters them)
+  static constexpr int kMostTiles = 1024;
+  [[nodiscard]] const std::uint64_t* of(const SensorView& view, int tx, int ty) const {
+    const unsigned i = static_cast<unsigned>(tx - tx0), j = static_cast<unsigned>(ty - ty0);
+    return i < static_cast<unsigned>(nx) && j < static_cast<unsigned>(ny) ? rows[j * nx + i] : view.rows(view.of, tx, ty);
+  }
+};
+thread_local MapRows t_map_rows;
+
 // For n bodies of radius r at offsets (rx, ry): each one's bearing, to
 // within 0.0038 rad (a rational approximation of atan2), and its angular
 // reach asin(r / d) bounded from above (asin(q) <= q + q^3 on [0, 1]) with
@@ -66,14 +80,14 @@ namespace {
 constexpr int kLeapFrom = 4;
 
 // Walks `ray` over the ground truth to the first wall or the edge (true,
-// the ray in that cell) or to its end (false), writing the cells it leaves
-// in tiles not to skip at w, and in tiles to skip passing over the squares
-// the clearance says are free. (A function of its own, with the ray in a
-// local: inside scan() the walk's state did not fit the registers, and the
-// spills doubled the cost a cell.)
-[[gnu::noinline]] bool walk_to_wall(const GridGeometry& g, const std::uint8_t* clear, const TileSkip& skip_tiles,
-                  GridRay& ray_io, ScanCell*& w_io) {
-  constexpr int kLast = (1 << TileSkip::kShift) - 1;
+// the ray in that cell) or to its end (false), writing at w the cells it
+// leaves that the map (`view`) does not hold FREE, and in tiles the map
+// holds complete passing over the squares the clearance says are free. (A
+// function of its own, with the ray in a local: inside scan() the walk's
+// state did not fit the registers, and the spills doubled the cost a cell.)
+[[gnu::noinline]] bool walk_to_wall(const GridGeometry& g, const std::uint8_t* clear, const SensorView& view,
+                                    const MapRows& map_rows, GridRay& ray_io, ScanCell*& w_io) {
+  constexpr int kLast = (1 << SensorView::kShift) - 1;
   GridRay ray = ray_io;
   ScanCell* w = w_io;
   // (copies: for all the compiler knows, the cells written might alias g)
@@ -89,7 +103,7 @@ constexpr int kLeapFrom = 4;
     w_io = w;
     return wall;
   };
-  if (skip_tiles.skip == nullptr && !skip_tiles.every) {  // every cell listed, no tile to ask about
+  if (view.rows == nullptr && !view.every) {  // every cell listed, no tile to ask about
     for (;;) {
       const int ix = ray.ix(), iy = ray.iy();
       if (clearance(ix, iy) == 0) return finish(true);
@@ -97,20 +111,26 @@ constexpr int kLeapFrom = 4;
       *w++ = ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)};
     }
   }
-  if (skip_tiles.every) {  // no cell listed: leap over every clear square
+  if (view.every) {  // no cell listed: leap over every clear square
     for (;;) {
       const int c = clearance(ray.ix(), ray.iy());
       if (c == 0) return finish(true);
       if (!(c >= kLeapFrom ? ray.leap(c - 1, c - 1) : ray.step())) return finish(false);
     }
   }
+  // the cell written, and kept unless the map holds it FREE
+  const auto list = [&](const std::uint64_t* rows, int ix, int iy) {
+    *w = ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)};
+    w += ((rows[iy & kLast] >> (2 * (ix & kLast))) & 3u) != kFree;
+  };
   // a tile at a time: its cells on the ray's way, or leaps across it
   for (;;) {
     if (clearance(ray.ix(), ray.iy()) == 0) return finish(true);  // (and never ask about a tile off the grid)
-    const int tx = ray.ix() >> TileSkip::kShift, ty = ray.iy() >> TileSkip::kShift;
-    if (!skip_tiles(tx, ty)) {
-      // every cell, listed: the ray confined to the tile, so that its own
-      // test of the end tells where it leaves the tile, no test a cell
+    const int tx = ray.ix() >> SensorView::kShift, ty = ray.iy() >> SensorView::kShift;
+    if (const std::uint64_t* rows = map_rows.of(view, tx, ty); rows != nullptr) {
+      // every cell the map does not hold FREE, listed: the ray confined to
+      // the tile, so that its own test of the end tells where it leaves the
+      // tile, no test a cell
       ray.confine(ray.to_block_edge_x(kLast), ray.to_block_edge_y(kLast));
       for (;;) {
         const int ix = ray.ix(), iy = ray.iy();
@@ -119,14 +139,14 @@ constexpr int kLeapFrom = 4;
           return finish(true);
         }
         if (!ray.step()) break;
-        *w++ = ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)};
+        list(rows, ix, iy);
       }
       // the tile's last cell on the way (its clearance seen): on, or the end
       ray.release();
       const int ix = ray.ix(), iy = ray.iy();
       if (!ray.step()) return finish(false);
       // (the cell left, so never the end)
-      *w++ = ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)};
+      list(rows, ix, iy);
       continue;
     }
     // no cell listed: leap over the clear squares, cut at the tile's far edges
@@ -138,7 +158,7 @@ constexpr int kLeapFrom = 4;
                           ? ray.leap(std::min(c - 1, ray.to_block_edge_x(kLast)), std::min(c - 1, ray.to_block_edge_y(kLast)))
                           : ray.step();
       if (!go) return finish(false);
-    } while ((ray.ix() >> TileSkip::kShift) == tx && (ray.iy() >> TileSkip::kShift) == ty);
+    } while ((ray.ix() >> SensorView::kShift) == tx && (ray.iy() >> SensorView::kShift) == ty);
   }
 }
 
@@ -146,7 +166,7 @@ constexpr int kLeapFrom = 4;
 
 void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotBodies& bodies,
           int self, const Pose& pose, const RandomStream& noise, const RandomStream& dropout,
-          std::uint64_t tick, Scan& out, std::vector<int>& neighbours, const TileSkip& skip_tiles) {
+          std::uint64_t tick, Scan& out, std::vector<int>& neighbours, const SensorView& view) {
   const BeamFan& fan = model.fan;
   const double max_range = fan.range_m;
   const GridGeometry& g = grid.geometry();
@@ -156,9 +176,36 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
   const std::uint8_t* clear = grid.clearance().data();
   out.reset(fan.size());
   out.origin = GridRay::origin(g, pose.x, pose.y);
-  out.unlisted = skip_tiles.every;
+  out.unlisted = view.every;
   // a beam of length L enters at most (|dx| + |dy|) L / res + 3 cells
   const std::size_t most_cells = static_cast<std::size_t>(2.0 * max_range / g.resolution_m) + 4;
+  MapRows& map_rows = t_map_rows;
+  map_rows.nx = map_rows.ny = 0;
+  if (view.rows != nullptr) {
+    // the map's rows of the tiles within range, asked for and fetched
+    // while the bodies are tried: a robot's map is not in the caches
+    // between its scans
+    const int reach = static_cast<int>(max_range / g.resolution_m) + 2;
+    const int ox = static_cast<int>(out.origin.x >> GridRay::kPosBits), oy = static_cast<int>(out.origin.y >> GridRay::kPosBits);
+    const int tx0 = std::max(0, ox - reach) >> SensorView::kShift, tx1 = std::min(g.width - 1, ox + reach) >> SensorView::kShift;
+    const int ty0 = std::max(0, oy - reach) >> SensorView::kShift, ty1 = std::min(g.height - 1, oy + reach) >> SensorView::kShift;
+    if ((tx1 - tx0 + 1) * (ty1 - ty0 + 1) <= MapRows::kMostTiles) {
+      map_rows.tx0 = tx0;
+      map_rows.ty0 = ty0;
+      map_rows.nx = tx1 - tx0 + 1;
+      map_rows.ny = ty1 - ty0 + 1;
+      map_rows.rows.resize(static_cast<std::size_t>(map_rows.nx * map_rows.ny));
+      for (int ty = ty0, at = 0; ty <= ty1; ++ty) {
+        for (int tx = tx0; tx <= tx1; ++tx, ++at) {
+          const std::uint64_t* r = view.rows(view.of, tx, ty);
+          map_rows.rows[at] = r;
+          if (r != nullptr) {
+            for (int line = 0; line < (1 << SensorView::kShift); line += 8) __builtin_prefetch(r + line);
+          }
+        }
+      }
+    }
+  }
   // robots whose body can meet a beam
   neighbours.clear();
   if (bodies.index != nullptr) {
@@ -215,7 +262,7 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
     ScanCell* w = start;
     GridRay ray(g, out.origin, dir, limit);
     double d = limit;
-    const bool wall_hit = walk_to_wall(g, clear, skip_tiles, ray, w);
+    const bool wall_hit = walk_to_wall(g, clear, view, map_rows, ray, w);
     if (wall_hit) d = std::min(ray.t(), limit);  // (t() may round an ulp past the end)
     out.cells.resize(first + static_cast<std::size_t>(w - start));
     BeamEnd end{ray.ix(), ray.iy()};
@@ -230,7 +277,7 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
       for (;;) {
         const int ix = to_d.ix(), iy = to_d.iy();
         if (!g.inside(ix, iy) || !to_d.step()) break;
-        if (!skip_tiles.every) out.cells.push_back(ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)});
+        if (!view.every) out.cells.push_back(ScanCell{static_cast<std::uint16_t>(ix), static_cast<std::uint16_t>(iy)});
       }
       end = {to_d.ix(), to_d.iy()};
     }

@@ -231,7 +231,8 @@ bool complete_by_hand(const LocalMap& m, const OccupancyGrid& truth, int tx, int
 
 }  // namespace
 
-TEST_CASE("skipping complete tiles changes no map and no change list", "[local_map][complete]") {
+TEST_CASE("scans that leave out complete tiles and FREE cells change no map and no change list",
+          "[local_map][complete]") {
   const std::uint32_t seed = GENERATE(1u, 2u, 3u, 4u);
   INFO("seed " << seed);
   const OccupancyGrid truth = cluttered(seed);
@@ -269,27 +270,43 @@ TEST_CASE("skipping complete tiles changes no map and no change list", "[local_m
   index.build(bx.data(), by.data(), static_cast<int>(bx.size()), 1.0, g.width_m(), g.height_m());
   const sensors::RobotBodies bodies{bx.data(), by.data(), &index, 0.06};
   std::vector<int> scratch;
-  std::int64_t skipped = 0, thin_cells = 0, all_cells = 0;
+  std::int64_t skipped = 0, thin_cells = 0, all_cells = 0, free_left_out = 0;
   int complete_seen = 0, robot_hits = 0, dropped = 0, outside = 0;
   for (int k = 0; k < 600; ++k) {
     const int i = k % robots;
     // the same scan listing every cell, and leaving out the cells of the
-    // tiles the tracking map holds complete (as trials take them)
+    // tiles the tracking map holds complete and the cells it holds FREE
+    // (as trials take them)
     Scan scan, thin;
     const Pose pose = free_pose();
     sensors::scan(model, truth, bodies, -1, pose, noise, drop, static_cast<std::uint64_t>(k), scan, scratch);
     sensors::scan(model, truth, bodies, -1, pose, noise, drop, static_cast<std::uint64_t>(k), thin, scratch,
-                  tracked[i].complete_tiles());
-    // and listing none: the map walks the beams itself (TileSkip::all)
+                  tracked[i].sensor_view());
+    // and listing none: the map walks the beams itself (SensorView::all)
     Scan bare;
     sensors::scan(model, truth, bodies, -1, pose, noise, drop, static_cast<std::uint64_t>(k), bare, scratch,
-                  TileSkip::all());
+                  SensorView::all());
     REQUIRE(bare.cells.empty());
     REQUIRE(bare.range_m == scan.range_m);
     REQUIRE(thin.range_m == scan.range_m);
     REQUIRE(thin.hit == scan.hit);
     for (int b = 0; b < static_cast<int>(scan.hit.size()); ++b) {
       REQUIRE((thin.end[b].ix == scan.end[b].ix && thin.end[b].iy == scan.end[b].iy));
+    }
+    // the thin scan lists, beam by beam, the full scan's cells but those
+    for (int b = 0; b < static_cast<int>(scan.hit.size()); ++b) {
+      std::vector<std::uint32_t> want, got;
+      for (int c = scan.first_listed(b); c < scan.listed[b]; ++c) {
+        const ScanCell cell = scan.cells[c];
+        if (CompleteTilesProbe::complete(tracked[i], cell.ix >> Tile::kShift, cell.iy >> Tile::kShift)) continue;
+        if (tracked[i].at(g.index(cell.ix, cell.iy)) == kFree) {
+          ++free_left_out;
+          continue;
+        }
+        want.push_back(cell.word());
+      }
+      for (int c = thin.first_listed(b); c < thin.listed[b]; ++c) got.push_back(thin.cells[c].word());
+      REQUIRE(got == want);
     }
     thin_cells += static_cast<std::int64_t>(thin.cells.size());
     all_cells += static_cast<std::int64_t>(scan.cells.size());
@@ -339,6 +356,7 @@ TEST_CASE("skipping complete tiles changes no map and no change list", "[local_m
   CHECK((seed % 2 == 1 || outside > 0));
   CHECK(complete_seen > 0);
   CHECK(skipped > 10000);
+  CHECK(free_left_out > 10000);
   CHECK(thin_cells < all_cells - skipped / 2);  // the sensor left the complete tiles' cells out
 }
 

@@ -65,20 +65,23 @@ TEST_CASE("range sharing with a bounded, lossy radio is identical on 1, 2, 3 and
   }
 }
 
-TEST_CASE("with an exact sensor, skipping complete tiles changes nothing, on any thread count",
+TEST_CASE("thin scans (no complete tiles' cells, no cells the map holds FREE) change nothing, on any thread count",
           "[determinism][complete]") {
-  // no range noise, so maps track their complete tiles; beams still drop,
-  // end on robot bodies, and (range) maps merge through RangeSharing
-  for (const char* mode : {"none", "range", "global"}) {
+  // an exact sensor, so maps track their complete tiles; beams still drop,
+  // end on robot bodies, and (range) maps merge through RangeSharing. With
+  // range noise no tile is complete, and scans leave out only FREE cells.
+  for (const char* mode : {"none", "range", "global", "none noisy"}) {
+    const bool noisy = std::string(mode) == "none noisy";
     const World w = prepare_world(parse_scenario(
-        "", "det", {"robots=24", "time_limit_s=60", std::string("sharing.mode=") + mode,
-                    "sensor.dropout=0.05", "robot.actuation_noise=0.05", "start.spacing_m=0.25"}));
-    REQUIRE(w.sensor.exact());
+        "", "det", {"robots=24", "time_limit_s=60", std::string("sharing.mode=") + (noisy ? "none" : mode),
+                    "sensor.dropout=0.05", "robot.actuation_noise=0.05", "start.spacing_m=0.25",
+                    noisy ? "sensor.noise_sigma_m=0.02" : "sensor.noise_sigma_m=0"}));
+    REQUIRE(w.sensor.exact() == !noisy);
     TrialOptions opt;
     opt.grain = 1;
     opt.trace = true;
     TrialOptions plain = opt;
-    plain.skip_complete_tiles = false;
+    plain.thin_scans = false;
     const TrialResult ref = with_threads(1, [&] { return run_trial(w, 7, plain); });
     for (int threads : {1, 2, 8}) {
       const TrialResult r = with_threads(threads, [&] { return run_trial(w, 7, opt); });
