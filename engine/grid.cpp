@@ -39,24 +39,40 @@ void OccupancyGrid::refresh_clearance() {
   const int w = geometry_.width, h = geometry_.height;
   clearance_ = big_vector<std::uint8_t>(wall_.size(), 0);
   std::uint8_t* d = clearance_.data();
+  const std::uint8_t* wall = wall_.data();
   // two passes of the chessboard distance transform, the edge counting as
   // wall: the first takes the neighbours below and to the left, the second
-  // those above and to the right (Rosenfeld & Pfaltz 1966)
-  const auto at = [&](int ix, int iy) -> int { return geometry_.inside(ix, iy) ? d[geometry_.index(ix, iy)] : 0; };
+  // those above and to the right (Rosenfeld & Pfaltz 1966). A row at a
+  // time: the least of the three neighbours in the row passed (`near`,
+  // from a copy of that row with a wall cell at each end), then along the
+  // row, the cell passed in it kept in a register
+  std::vector<std::uint8_t> edged(static_cast<std::size_t>(w) + 2, 0), near(static_cast<std::size_t>(w));
+  const auto take_row = [&](const std::uint8_t* row) {
+    if (row == nullptr) {
+      std::fill(near.begin(), near.end(), 0);
+      return;
+    }
+    std::copy(row, row + w, edged.begin() + 1);
+    for (int ix = 0; ix < w; ++ix) near[ix] = std::min({edged[ix], edged[ix + 1], edged[ix + 2]});
+  };
   for (int iy = 0; iy < h; ++iy) {
+    std::uint8_t* row = d + static_cast<std::size_t>(iy) * w;
+    const std::uint8_t* walls = wall + static_cast<std::size_t>(iy) * w;
+    take_row(iy > 0 ? row - w : nullptr);
+    int left = 0;
     for (int ix = 0; ix < w; ++ix) {
-      const std::int32_t c = geometry_.index(ix, iy);
-      if (wall_[c] != 0) continue;
-      const int m = std::min({at(ix - 1, iy), at(ix - 1, iy - 1), at(ix, iy - 1), at(ix + 1, iy - 1)});
-      d[c] = static_cast<std::uint8_t>(std::min(m + 1, 255));
+      left = walls[ix] != 0 ? 0 : std::min(std::min<int>(left, near[ix]) + 1, 255);
+      row[ix] = static_cast<std::uint8_t>(left);
     }
   }
   for (int iy = h - 1; iy >= 0; --iy) {
+    std::uint8_t* row = d + static_cast<std::size_t>(iy) * w;
+    const std::uint8_t* walls = wall + static_cast<std::size_t>(iy) * w;
+    take_row(iy + 1 < h ? row + w : nullptr);
+    int right = 0;
     for (int ix = w - 1; ix >= 0; --ix) {
-      const std::int32_t c = geometry_.index(ix, iy);
-      if (wall_[c] != 0) continue;
-      const int m = std::min({at(ix + 1, iy), at(ix + 1, iy + 1), at(ix, iy + 1), at(ix - 1, iy + 1)});
-      d[c] = static_cast<std::uint8_t>(std::min<int>(d[c], m + 1));
+      right = walls[ix] != 0 ? 0 : std::min<int>(row[ix], std::min<int>(right, near[ix]) + 1);
+      row[ix] = static_cast<std::uint8_t>(right);
     }
   }
 }
