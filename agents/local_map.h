@@ -242,9 +242,11 @@ class LocalMap {
 
   /// For the sensor: what a scan this map takes need not list
   /// (sensors::scan): the cells of its complete tiles, and the cells it
-  /// holds FREE. Read without locks, so only while no other thread changes
-  /// the map (a map that changes while its scans are taken gets scans that
-  /// list no cell: SensorView::all).
+  /// holds FREE. Only for exact scans, in which a FREE cell stays FREE
+  /// (with range noise a beam's end can make it WALL, and a later beam of
+  /// the same scan free it again). Read without locks, so only while no
+  /// other thread changes the map (a map that changes while its scans are
+  /// taken gets scans that list no cell: SensorView::all).
   [[nodiscard]] SensorView sensor_view() const {
     return {this, [](const void* m, int tx, int ty) { return static_cast<const LocalMap*>(m)->rows_unless_complete(tx, ty); }};
   }

@@ -75,7 +75,7 @@ TEST_CASE("thin scans (no complete tiles' cells, no cells the map holds FREE) ch
     const World w = prepare_world(parse_scenario(
         "", "det", {"robots=24", "time_limit_s=60", std::string("sharing.mode=") + (noisy ? "none" : mode),
                     "sensor.dropout=0.05", "robot.actuation_noise=0.05", "start.spacing_m=0.25",
-                    noisy ? "sensor.noise_sigma_m=0.02" : "sensor.noise_sigma_m=0"}));
+                    noisy ? "sensor.noise_sigma_m=0.3" : "sensor.noise_sigma_m=0"}));
     REQUIRE(w.sensor.exact() == !noisy);
     TrialOptions opt;
     opt.grain = 1;
