@@ -75,8 +75,10 @@ using ScanCells = std::vector<ScanCell, NoInitAllocator<ScanCell>>;
 /// What a scan need not list, from the map it feeds (LocalMap::sensor_view):
 /// the cells of the tiles (32 x 32 cells) the map holds complete, which the
 /// sensor passes over, and in the others the cells the map holds FREE. The
-/// sensor asks once a scan about each tile within its range. Empty: every
-/// cell is listed. all(): none is, and the map walks the beams itself
+/// sensor asks once a scan about each tile within its range (tile by tile,
+/// as its beams enter them, when the range spans more than 1,024 tiles),
+/// and only for an exact sensor: a noisy scan lists every cell. Empty:
+/// every cell is listed. all(): none is, and the map walks the beams itself
 /// (LocalMap::integrate), for a map that changes while its scans are taken
 /// (the global map).
 struct SensorView {

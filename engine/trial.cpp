@@ -223,8 +223,7 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
   LocalMap blank(geo, sharing == SharingMode::range ? LocalMap::kChangeLogKeep : LocalMap::kNoChangeLog);
   // with an exact sensor, maps tell their complete tiles, which scans and
   // integrating them pass over (LocalMap::track_complete)
-  const bool thin_scans = world.sensor.exact() && options.thin_scans;
-  if (thin_scans) blank.track_complete(world.tile_free);
+  if (world.sensor.exact() && options.thin_scans) blank.track_complete(world.tile_free);
   if (sharing == SharingMode::global) {
     s.maps.push_back(std::move(blank));
   } else {
@@ -344,12 +343,11 @@ TrialResult run_trial(const World& world, std::uint64_t seed, const TrialOptions
       const RandomStream drop(seed, i, Purpose::beam_dropout);
       Scan& out = scan_of(d);
       // the cells the scan need not list: those the robot's map holds FREE
-      // or in complete tiles (exact scans only: with range noise a beam's
-      // end can turn a FREE cell WALL that a later beam of the scan frees
-      // again); the global map, which changes while the scans are taken,
-      // walks the beams itself
+      // or in complete tiles (the sensor lists every cell when noisy); the
+      // global map, which changes while the scans are taken, walks the
+      // beams itself
       const SensorView view = sharing == SharingMode::global ? SensorView::all()
-                              : thin_scans                   ? s.map_of(i).sensor_view()
+                              : options.thin_scans           ? s.map_of(i).sensor_view()
                                                              : SensorView{};
       sensors::scan(world.sensor, world.grid, bodies, i, {s.x[i], s.y[i], s.theta[i]}, noise,
                     drop, static_cast<std::uint64_t>(k), out, s.neighbours[i], view);

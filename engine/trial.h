@@ -108,9 +108,11 @@ struct TrialOptions {
   /// results never depend on it; tests set 1 to force parallel splitting.
   int grain = 0;
   bool trace = false;
-  /// Scans leave out what the robot's own map needs no telling: the cells
-  /// of its complete tiles, and those it holds FREE. The results never
-  /// depend on it; tests turn it off to prove that.
+  /// With an exact sensor, maps tell their complete tiles
+  /// (LocalMap::track_complete), and scans leave out what the robot's own
+  /// map needs no telling: the cells of its complete tiles, and those it
+  /// holds FREE (a noisy sensor lists every cell either way). The results
+  /// never depend on it; tests turn it off to prove that.
   bool thin_scans = true;
   /// Called every progress_interval_s simulated seconds with (t, coverage).
   std::function<void(double, double)> progress;

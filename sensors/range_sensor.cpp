@@ -166,9 +166,12 @@ constexpr int kLeapFrom = 4;
 
 void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotBodies& bodies,
           int self, const Pose& pose, const RandomStream& noise, const RandomStream& dropout,
-          std::uint64_t tick, Scan& out, std::vector<int>& neighbours, const SensorView& view) {
+          std::uint64_t tick, Scan& out, std::vector<int>& neighbours, const SensorView& asked) {
   const BeamFan& fan = model.fan;
   const double max_range = fan.range_m;
+  // a noisy scan lists every cell: a beam's end can turn a FREE cell WALL
+  // that a later beam of the same scan frees again (SensorView)
+  const SensorView view = model.exact() || asked.every ? asked : SensorView{};
   const GridGeometry& g = grid.geometry();
   if (grid.clearance().size() != grid.cells().size()) {
     throw std::logic_error("sensors::scan: the grid's clearance is not made (OccupancyGrid::refresh_clearance)");
@@ -189,7 +192,8 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
     const int ox = static_cast<int>(out.origin.x >> GridRay::kPosBits), oy = static_cast<int>(out.origin.y >> GridRay::kPosBits);
     const int tx0 = std::max(0, ox - reach) >> SensorView::kShift, tx1 = std::min(g.width - 1, ox + reach) >> SensorView::kShift;
     const int ty0 = std::max(0, oy - reach) >> SensorView::kShift, ty1 = std::min(g.height - 1, oy + reach) >> SensorView::kShift;
-    if ((tx1 - tx0 + 1) * (ty1 - ty0 + 1) <= MapRows::kMostTiles) {
+    // (an origin off the grid: no box; the walk stops at its first cell)
+    if (tx0 <= tx1 && ty0 <= ty1 && (tx1 - tx0 + 1) * (ty1 - ty0 + 1) <= MapRows::kMostTiles) {
       map_rows.tx0 = tx0;
       map_rows.ty0 = ty0;
       map_rows.nx = tx1 - tx0 + 1;
@@ -200,7 +204,9 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
           const std::uint64_t* r = view.rows(view.of, tx, ty);
           map_rows.rows[at] = r;
           if (r != nullptr) {
-            for (int line = 0; line < (1 << SensorView::kShift); line += 8) __builtin_prefetch(r + line);
+            // (the 32 rows may start inside a line: five lines)
+            for (int row = 0; row < (1 << SensorView::kShift); row += 8) __builtin_prefetch(r + row);
+            __builtin_prefetch(r + (1 << SensorView::kShift) - 1);
           }
         }
       }
@@ -252,10 +258,10 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
     const double limit = std::min(max_range, t_robot);
     const GridRay::Dir dir = GridRay::dir(dx, dy);
     // walk the ground truth to the first wall (or the edge), listing the
-    // cells before it in tiles not to skip (onto the scan, made room for
-    // the beam's largest cell count first: no capacity checks in the walk),
-    // and in tiles to skip passing over the squares the clearance says are
-    // free
+    // cells before it that the view does not leave out (onto the scan, made
+    // room for the beam's largest cell count first: no capacity checks in
+    // the walk), and in complete tiles passing over the squares the
+    // clearance says are free
     const std::size_t first = out.cells.size();
     out.cells.resize(first + most_cells);
     ScanCell* const start = out.cells.data() + first;

@@ -47,8 +47,9 @@ struct RobotBodies {
 }
 
 /// One scan for robot `self` at `pose` into `out`: each beam's reading, end
-/// cell and the cells it entered before that, but those `view` says its map
-/// needs no telling of. Noise draws come from the streams at counter `tick`.
+/// cell and the cells it entered before that, but (with an exact sensor)
+/// those `view` says its map needs no telling of. Noise draws come from the
+/// streams at counter `tick`.
 /// On return `scratch_neighbours` holds the robots within body_reach_m of
 /// the pose (SpatialIndex::within), when `bodies` has an index.
 void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotBodies& bodies,

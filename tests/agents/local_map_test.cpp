@@ -360,6 +360,56 @@ TEST_CASE("scans that leave out complete tiles and FREE cells change no map and 
   CHECK(thin_cells < all_cells - skipped / 2);  // the sensor left the complete tiles' cells out
 }
 
+TEST_CASE("a scan whose range spans more tiles than it asks about at once leaves out the same cells",
+          "[local_map][complete]") {
+  // a 12 m range on a 26 m grid: the box of tiles within range has more
+  // than 1,024 tiles, so the sensor asks the map tile by tile
+  const GridGeometry g{1300, 1300, 0.02};
+  OccupancyGrid truth(g);
+  std::mt19937 rng(9);
+  for (int b = 0; b < 300; ++b) {
+    const int x0 = static_cast<int>(rng() % (g.width - 10)), y0 = static_cast<int>(rng() % (g.height - 10));
+    for (int iy = y0; iy < y0 + 6; ++iy) {
+      for (int ix = x0; ix < x0 + 6; ++ix) truth.set_wall(ix, iy, true);
+    }
+  }
+  truth.refresh_clearance();
+  const double deg = std::numbers::pi / 180;
+  const sensors::RangeSensorModel model{BeamFan(35, -170 * deg, 10 * deg, 12.0), 0.06, 0.0, 0.0};
+  const RandomStream noise(9, 0, Purpose::range_noise), drop(9, 0, Purpose::beam_dropout);
+  const sensors::RobotBodies no_bodies{};
+  LocalMap map(g);
+  std::vector<int> scratch;
+  std::int64_t left_out = 0;
+  for (int k = 0; k < 12; ++k) {
+    int ix, iy;
+    do {
+      ix = 300 + static_cast<int>(rng() % 700);
+      iy = 300 + static_cast<int>(rng() % 700);
+    } while (truth.is_wall(ix, iy));
+    const Pose pose{g.center_x(ix), g.center_y(iy), (rng() % 3600) * 0.1 * deg};
+    Scan full, thin;
+    sensors::scan(model, truth, no_bodies, -1, pose, noise, drop, static_cast<std::uint64_t>(k), full, scratch);
+    sensors::scan(model, truth, no_bodies, -1, pose, noise, drop, static_cast<std::uint64_t>(k), thin, scratch,
+                  map.sensor_view());
+    for (int b = 0; b < static_cast<int>(full.hit.size()); ++b) {
+      std::vector<std::uint32_t> want, got;
+      for (int c = full.first_listed(b); c < full.listed[b]; ++c) {
+        const ScanCell cell = full.cells[c];
+        if (map.at(g.index(cell.ix, cell.iy)) == kFree) {
+          ++left_out;
+        } else {
+          want.push_back(cell.word());
+        }
+      }
+      for (int c = thin.first_listed(b); c < thin.listed[b]; ++c) got.push_back(thin.cells[c].word());
+      REQUIRE(got == want);
+    }
+    map.integrate(full, nullptr);
+  }
+  CHECK(left_out > 1000);
+}
+
 TEST_CASE("the change log gives each tile changed since a cursor once, as the map holds it",
           "[local_map][change_log]") {
   const GridGeometry geo{560, 140, 0.02};  // 18 x 5 tiles, in two block columns

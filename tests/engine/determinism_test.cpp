@@ -69,7 +69,8 @@ TEST_CASE("thin scans (no complete tiles' cells, no cells the map holds FREE) ch
           "[determinism][complete]") {
   // an exact sensor, so maps track their complete tiles; beams still drop,
   // end on robot bodies, and (range) maps merge through RangeSharing. With
-  // range noise no tile is complete, and scans leave out only FREE cells.
+  // range noise (enough that beams often end beside the robot) no tile is
+  // complete, and the sensor must list every cell even when given the map.
   for (const char* mode : {"none", "range", "global", "none noisy"}) {
     const bool noisy = std::string(mode) == "none noisy";
     const World w = prepare_world(parse_scenario(
