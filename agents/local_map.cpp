@@ -353,7 +353,6 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
   ++version_;
   Writer w(*this, changes);
   const int beams = static_cast<int>(scan.hit.size());
-  static constexpr std::array<std::uint64_t, Tile::kSize> kNoTile{};
   constexpr int kLast = Tile::kSize - 1;
   for (int k = 0; k < beams; ++k) {
     if (scan.hit[k] == kHitDropped) continue;
@@ -372,7 +371,7 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
           continue;
         }
         const std::uint64_t* r = peek_rows(tx, ty);
-        if (r == nullptr) r = kNoTile.data();
+        if (r == nullptr) r = kUnknownRows.data();
         do {
           const int ix = ray.ix(), iy = ray.iy();
           if (((r[iy & kLast] >> (2 * (ix & kLast))) & 3u) != kFree) {
@@ -401,7 +400,7 @@ void LocalMap::integrate(const Scan& scan, std::vector<CellChange>* changes) {
         }
         const std::uint64_t* r = peek_rows(tx, ty);
         const std::uint32_t key = tile_key(cell[c]);
-        c = free_run(cell, c, last, r == nullptr ? kNoTile.data() : r, key);
+        c = free_run(cell, c, last, r == nullptr ? kUnknownRows.data() : r, key);
         if (c == last || tile_key(cell[c]) != key) continue;  // the run ends at the next tile
         // a cell to free; the write may make or copy the tile, so the next
         // cell looks its tile up again

@@ -458,16 +458,14 @@ class LocalMap {
     const Tile* t = b == nullptr ? nullptr : b->tiles[slot_of_xy(tx, ty)].get();
     return t == nullptr ? nullptr : t->rows.data();
   }
-  // the rows of tile (tx, ty) (all UNKNOWN while it is not made), or null
+  // the rows of a tile not yet made
+  static constexpr std::array<std::uint64_t, Tile::kSize> kUnknownRows{};
+  // the rows of tile (tx, ty) (kUnknownRows while it is not made), or null
   // when it is complete
   [[nodiscard]] const std::uint64_t* rows_unless_complete(int tx, int ty) const {
-    static constexpr std::array<std::uint64_t, Tile::kSize> kUnknownRows{};
-    const Block* b = blocks_[block_at(tx, ty)].get();
-    if (b == nullptr) return kUnknownRows.data();
-    const int s = slot_of_xy(tx, ty);
-    if (((b->complete_mask[s >> 6] >> (s & 63)) & 1u) != 0) return nullptr;
-    const Tile* t = b->tiles[s].get();
-    return t == nullptr ? kUnknownRows.data() : t->rows.data();
+    if (complete(tx, ty)) return nullptr;
+    const std::uint64_t* r = peek_rows(tx, ty);
+    return r != nullptr ? r : kUnknownRows.data();
   }
   // whether every tile a beam from `origin` to `end` passes is complete
   [[nodiscard]] bool complete_between(GridRay::Origin origin, BeamEnd end) const;
