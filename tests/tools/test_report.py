@@ -124,6 +124,14 @@ def run_report(study, out, *extra):
                           capture_output=True, text=True, timeout=300)
 
 
+def read_report(out):
+    """(report.json, report.md) of a report written to out."""
+    with open(os.path.join(out, "report.json")) as fh:
+        rep = json.load(fh)
+    with open(os.path.join(out, "report.md")) as fh:
+        return rep, fh.read()
+
+
 def report_of(test, study_text, axes, configs, trials, seconds):
     """Writes a study file, reports on it, and returns (report.json, report.md)."""
     with tempfile.TemporaryDirectory() as tmp:
@@ -131,10 +139,7 @@ def report_of(test, study_text, axes, configs, trials, seconds):
         write_study(h5, study_text, axes, configs, trials, seconds=seconds)
         p = run_report(h5, os.path.join(tmp, "out"))
         test.assertEqual(p.returncode, 0, p.stderr)
-        with open(os.path.join(tmp, "out", "report.json")) as fh:
-            rep = json.load(fh)
-        with open(os.path.join(tmp, "out", "report.md")) as fh:
-            return rep, fh.read()
+        return read_report(os.path.join(tmp, "out"))
 
 
 class ReportedStudy(unittest.TestCase):
@@ -148,10 +153,7 @@ class ReportedStudy(unittest.TestCase):
         cls.out = os.path.join(cls.tmp.name, "out")
         cls.proc = run_report(cls.h5, cls.out, *extra)
         if cls.proc.returncode == 0:
-            with open(os.path.join(cls.out, "report.json")) as fh:
-                cls.rep = json.load(fh)
-            with open(os.path.join(cls.out, "report.md")) as fh:
-                cls.md = fh.read()
+            cls.rep, cls.md = read_report(cls.out)
 
     @classmethod
     def tearDownClass(cls):
@@ -171,10 +173,7 @@ class ReportedStudy(unittest.TestCase):
                 edit(f)
             p = run_report(path, os.path.join(tmp, "out"))
             self.assertEqual(p.returncode, 0, p.stderr)
-            with open(os.path.join(tmp, "out", "report.json")) as fh:
-                rep = json.load(fh)
-            with open(os.path.join(tmp, "out", "report.md")) as fh:
-                return rep, fh.read()
+            return read_report(os.path.join(tmp, "out"))
 
 
 def size_config(m, n, done, level, **extra):
@@ -388,10 +387,7 @@ class ControllerStudy(ReportedStudy):
         out3 = os.path.join(self.tmp.name, "out3")
         p = run_report(self.h5, out3, "--source", source)
         self.assertEqual(p.returncode, 0, p.stderr)
-        with open(os.path.join(out3, "report.json")) as fh:
-            rep = json.load(fh)
-        with open(os.path.join(out3, "report.md")) as fh:
-            md = fh.read()
+        rep, md = read_report(out3)
         self.assertEqual(rep["study"]["file"], source)
         self.assertTrue(rep["study"]["snapshot"])
         self.assertIn("read from a snapshot of its journal", md)
