@@ -26,6 +26,34 @@ struct MapRows {
   std::vector<const std::uint64_t*> rows;
   // (a box of more tiles is asked a tile at a time, as the walk enters them)
   static constexpr int kMostTiles = 1024;
+  // asks the view for the tiles a scan from `origin` can enter, and starts
+  // fetching their rows
+  void ask(const SensorView& view, const GridGeometry& g, GridRay::Origin origin, double range_m) {
+    nx = ny = 0;
+    if (view.rows == nullptr) return;
+    const int reach = static_cast<int>(range_m / g.resolution_m) + 2;
+    const int ox = static_cast<int>(origin.x >> GridRay::kPosBits), oy = static_cast<int>(origin.y >> GridRay::kPosBits);
+    const int x0 = std::max(0, ox - reach) >> SensorView::kShift, x1 = std::min(g.width - 1, ox + reach) >> SensorView::kShift;
+    const int y0 = std::max(0, oy - reach) >> SensorView::kShift, y1 = std::min(g.height - 1, oy + reach) >> SensorView::kShift;
+    // (an origin off the grid: no box; the walk stops at its first cell)
+    if (x0 > x1 || y0 > y1 || (x1 - x0 + 1) * (y1 - y0 + 1) > kMostTiles) return;
+    tx0 = x0;
+    ty0 = y0;
+    nx = x1 - x0 + 1;
+    ny = y1 - y0 + 1;
+    rows.resize(static_cast<std::size_t>(nx * ny));
+    for (int ty = y0, at = 0; ty <= y1; ++ty) {
+      for (int tx = x0; tx <= x1; ++tx, ++at) {
+        const std::uint64_t* r = view.rows(view.of, tx, ty);
+        rows[at] = r;
+        if (r != nullptr) {
+          // (the 32 rows may start inside a line: five lines)
+          for (int row = 0; row < (1 << SensorView::kShift); row += 8) __builtin_prefetch(r + row);
+          __builtin_prefetch(r + (1 << SensorView::kShift) - 1);
+        }
+      }
+    }
+  }
   [[nodiscard]] const std::uint64_t* of(const SensorView& view, int tx, int ty) const {
     const unsigned i = static_cast<unsigned>(tx - tx0), j = static_cast<unsigned>(ty - ty0);
     return i < static_cast<unsigned>(nx) && j < static_cast<unsigned>(ny) ? rows[j * nx + i] : view.rows(view.of, tx, ty);
@@ -182,36 +210,11 @@ void scan(const RangeSensorModel& model, const OccupancyGrid& grid, const RobotB
   out.unlisted = view.every;
   // a beam of length L enters at most (|dx| + |dy|) L / res + 3 cells
   const std::size_t most_cells = static_cast<std::size_t>(2.0 * max_range / g.resolution_m) + 4;
+  // the map's rows of the tiles within range, asked for and fetched while
+  // the bodies are tried: a robot's map is not in the caches between its
+  // scans
   MapRows& map_rows = t_map_rows;
-  map_rows.nx = map_rows.ny = 0;
-  if (view.rows != nullptr) {
-    // the map's rows of the tiles within range, asked for and fetched
-    // while the bodies are tried: a robot's map is not in the caches
-    // between its scans
-    const int reach = static_cast<int>(max_range / g.resolution_m) + 2;
-    const int ox = static_cast<int>(out.origin.x >> GridRay::kPosBits), oy = static_cast<int>(out.origin.y >> GridRay::kPosBits);
-    const int tx0 = std::max(0, ox - reach) >> SensorView::kShift, tx1 = std::min(g.width - 1, ox + reach) >> SensorView::kShift;
-    const int ty0 = std::max(0, oy - reach) >> SensorView::kShift, ty1 = std::min(g.height - 1, oy + reach) >> SensorView::kShift;
-    // (an origin off the grid: no box; the walk stops at its first cell)
-    if (tx0 <= tx1 && ty0 <= ty1 && (tx1 - tx0 + 1) * (ty1 - ty0 + 1) <= MapRows::kMostTiles) {
-      map_rows.tx0 = tx0;
-      map_rows.ty0 = ty0;
-      map_rows.nx = tx1 - tx0 + 1;
-      map_rows.ny = ty1 - ty0 + 1;
-      map_rows.rows.resize(static_cast<std::size_t>(map_rows.nx * map_rows.ny));
-      for (int ty = ty0, at = 0; ty <= ty1; ++ty) {
-        for (int tx = tx0; tx <= tx1; ++tx, ++at) {
-          const std::uint64_t* r = view.rows(view.of, tx, ty);
-          map_rows.rows[at] = r;
-          if (r != nullptr) {
-            // (the 32 rows may start inside a line: five lines)
-            for (int row = 0; row < (1 << SensorView::kShift); row += 8) __builtin_prefetch(r + row);
-            __builtin_prefetch(r + (1 << SensorView::kShift) - 1);
-          }
-        }
-      }
-    }
-  }
+  map_rows.ask(view, g, out.origin, max_range);
   // robots whose body can meet a beam
   neighbours.clear();
   if (bodies.index != nullptr) {
